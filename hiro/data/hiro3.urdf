@@ -65,7 +65,7 @@
     <inertial><origin xyz="0.06 0 -0.01" rpy="0 0 0"/><mass value="0.5"/><inertia ixx="0.000433333333" ixy="0" ixz="0" iyy="0.000616666667" iyz="0" izz="0.00101666667"/></inertial>
     <visual><origin xyz="0.06 0 -0.01"/><geometry><box size="0.12 0.1 0.02"/></geometry><material name="hand"/></visual>
   </link>
-  <joint name="thumb_j1" type="revolute"><parent link="hand_base"/><child link="thumb_l1"/><origin xyz="0.02 0.055 0" rpy="0.523598776 0 -2.0943951"/><axis xyz="0 0 1"/><limit lower="-0.523598776" upper="1.04719755" effort="0.6" velocity="10"/><dynamics damping="0.01" friction="0"/></joint>
+  <joint name="thumb_j1" type="revolute"><parent link="hand_base"/><child link="thumb_l1"/><origin xyz="0.02 0.055 0" rpy="0.523598776 0 -1.04719755"/><axis xyz="0 0 1"/><limit lower="-0.523598776" upper="1.04719755" effort="0.6" velocity="10"/><dynamics damping="0.01" friction="0"/></joint>
   <link name="thumb_l1">
     <inertial><origin xyz="0.0075 0 0" rpy="0 0 0"/><mass value="0.04"/><inertia ixx="1.62e-06" ixy="0" ixz="0" iyy="1.56e-06" iyz="0" izz="1.56e-06"/></inertial>
     <visual><origin xyz="0.0075 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.009" length="0.015"/></geometry><material name="finger"/></visual>
