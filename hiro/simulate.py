@@ -1,0 +1,183 @@
+"""The identification experiment: every joint follows a persistently exciting multi-sine.
+
+``simulate_excitation`` runs the DART model of HIRO III (alone, or holding a tool through the
+ball-joint loop closures of :mod:`hiro.assembly`) under joint-space control and returns a
+:class:`hiro.logfile.Log` (``hiro-log/1``). The same seed gives the same log.
+
+Reference (per joint ``j``, [rad])::
+
+    q_ref_j(t) = q0_j + s(t) Σ_k a_jk sin(2π f_jk t + φ_jk),   s(t) = ½(1 − cos(π t / T_ramp)) for t < T_ramp, else 1
+
+with ``K`` frequencies per joint drawn in ``[f_min, f_max]`` [Hz] (distinct across joints, so the
+joints are not collinear in the regression), random phases and amplitudes that keep the reference
+inside the joint limits.
+
+Control: DART's implicit joint spring/damper with a moving rest position (explicit PD on the light
+finger links diverges, see ``shared/notes/dart.md``) plus an explicit feed-forward
+``τ_ff = g(q) + c_ctrl q̇_ref`` (gravity at the current state, damping of the reference velocity).
+The torque that acts in the step ``k → k+1`` is exactly (checked against DART)::
+
+    τ_k = −k_ctrl (q_{k+1} − q_ref,k) − c_ctrl q̇_{k+1} + τ_ff,k          [N·m], shape (n_dof,)
+
+so that ``M(q_k)(q̇_{k+1} − q̇_k)/Δt + h(q_k, q̇_k) + D q̇_{k+1} = τ_k`` (``D`` the URDF damping).
+Row ``k`` of the log holds ``t_k, q_k, q̇_k`` and ``τ = ½(τ_{k−1} + τ_k)``, the torque centred on
+``t_k`` (consistent with central differences of ``q̇``). ``qd`` is ``q_ref``. The fingertip sensors
+log :meth:`hiro.assembly.Assembly.sensor_forces` [N, sensor frame].
+
+``plant`` lets the hidden-effect generator change the simulated device without the log saying so:
+a callable ``plant(skeleton)`` applied before the run, and/or ``extra_torque(q, dq) -> (n_dof,)``
+torques that act but are not logged (an unmodelled friction or spring).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from hiro.errors import HiroInputError
+from hiro.logfile import Log
+from hiro.robot import ARM_JOINTS, FINGERS
+
+#: Joint-space controller gains per joint group: stiffness [N·m/rad], damping [N·m·s/rad].
+GAINS = {"arm": (300.0, 10.0), "finger": (3.0, 0.04)}
+#: Multi-sine band [Hz] and number of sines per joint.
+F_MIN, F_MAX, N_SINES = 0.15, 1.6, 4
+T_RAMP = 1.0
+
+
+@dataclass
+class Plant:
+    """Changes to the simulated device that the log does not record (for hidden-effect tests)."""
+
+    modify: Callable | None = None
+    extra_torque: Callable | None = None
+
+
+def multisine(rng: np.random.Generator, n: int, *, k: int = N_SINES, f_min: float = F_MIN, f_max: float = F_MAX):
+    """Frequencies [Hz] (n, k), phases [rad] (n, k) and unit-sum weights (n, k) of ``n`` multi-sines.
+
+    The frequencies are a random permutation of ``n k`` log-spaced values in ``[f_min, f_max]``
+    (jittered), so no two joints share a frequency.
+    """
+    grid = np.geomspace(f_min, f_max, n * k)
+    grid = grid * (1.0 + 0.02 * rng.uniform(-1, 1, grid.size))
+    freqs = rng.permutation(grid).reshape(n, k)
+    phases = rng.uniform(0, 2 * math.pi, (n, k))
+    w = rng.uniform(0.5, 1.0, (n, k))
+    w = w / w.sum(axis=1, keepdims=True)
+    return freqs, phases, w
+
+
+def reference(t: float, q0, amp, freqs, phases, w):
+    """``q_ref(t)`` [rad] and ``q̇_ref(t)`` [rad/s], shapes (n,), see the module docstring."""
+    arg = 2 * math.pi * freqs * t + phases
+    s = np.sum(w * np.sin(arg), axis=1)
+    ds = np.sum(w * 2 * math.pi * freqs * np.cos(arg), axis=1)
+    if t < T_RAMP:
+        r = 0.5 * (1 - math.cos(math.pi * t / T_RAMP))
+        dr = 0.5 * math.pi / T_RAMP * math.sin(math.pi * t / T_RAMP)
+    else:
+        r, dr = 1.0, 0.0
+    return q0 + amp * r * s, amp * (r * ds + dr * s)
+
+
+def _progress(frac: float, enabled: bool) -> None:
+    if enabled:
+        print(f"\r  simulating {100 * frac:5.1f} %", end="" if frac < 1 else "\n", file=sys.stderr, flush=True)
+
+
+def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None, *, dt: float = 1e-3,
+                        fingers=None, plant: Plant | None = None, progress: bool = False) -> Log:
+    """Run the identification experiment for ``duration`` [s]; returns the log (not yet written).
+
+    ``tool``: ``None`` (HIRO alone) or a tool name/path for :func:`hiro.assembly.assemble`
+    (``"knife"``: held by thumb, index and middle through ball joints).
+    """
+    from hiro.assembly import assemble
+
+    if not duration > 0 or not math.isfinite(duration):
+        raise HiroInputError(f"--duration must be > 0 s, got {duration}")
+    if not dt > 0:
+        raise HiroInputError(f"time step must be > 0, got {dt}")
+    rng = np.random.default_rng(seed)
+    asm = assemble(tool, fingers, time_step=dt, lock_unused=False)
+    sk, world = asm.robot, asm.world
+    n = sk.getNumDofs()
+    names = [sk.getDof(i).getName() for i in range(n)]
+    lo = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(n)])
+    hi = np.array([sk.getDof(i).getPositionUpperLimit() for i in range(n)])
+    is_arm = np.array([nm in ARM_JOINTS for nm in names])
+    held = set(asm.assignment) if tool is not None else set()
+    q0 = sk.getPositions().copy()
+    # free fingers start mid-range (straight fingers sit on the j3 limit); held ones keep their IK pose
+    for i, nm in enumerate(names):
+        if not is_arm[i] and nm.split("_")[0] not in held:
+            q0[i] = lo[i] + 0.4 * (hi[i] - lo[i])
+    sk.setPositions(q0)
+    amp = np.empty(n)
+    for i, nm in enumerate(names):
+        room = min(q0[i] - lo[i], hi[i] - q0[i]) * 0.8
+        finger = nm.split("_")[0]
+        want = 0.25 if is_arm[i] else (0.04 if finger in held else 0.35)
+        amp[i] = max(0.0, min(want, room))
+    freqs, phases, w = multisine(rng, n)
+    k_c = np.where(is_arm, GAINS["arm"][0], GAINS["finger"][0])
+    c_c = np.where(is_arm, GAINS["arm"][1], GAINS["finger"][1])
+    if plant is not None and plant.modify is not None:
+        plant.modify(sk)
+    c_urdf = np.array([sk.getDof(i).getDampingCoefficient() for i in range(n)])
+    for i in range(n):
+        d = sk.getDof(i)
+        d.setSpringStiffness(float(k_c[i]))
+        d.setRestPosition(float(q0[i]))
+        d.setDampingCoefficient(float(c_urdf[i] + c_c[i]))
+    steps = int(round(duration / dt))
+    sensors = [f"{f}_sensor" for f in FINGERS]
+    T = np.arange(steps + 1) * dt
+    Q = np.empty((steps + 1, n)); V = np.empty((steps + 1, n)); TAU = np.empty((steps + 1, n))
+    QD = np.empty((steps + 1, n)); F = np.empty((steps + 1, len(sensors), 3))
+    Q[0], V[0] = sk.getPositions(), sk.getVelocities()
+    sf = asm.sensor_forces()
+    F[0] = [sf[s] for s in sensors]
+    every = max(1, steps // 50)
+    for k in range(steps):
+        qr, dqr = reference(T[k], q0, amp, freqs, phases, w)
+        QD[k] = qr
+        for i in range(n):
+            sk.getDof(i).setRestPosition(float(qr[i]))
+        ff = np.asarray(sk.getGravityForces()) + c_c * dqr
+        extra = np.zeros(n) if plant is None or plant.extra_torque is None else plant.extra_torque(Q[k], V[k])
+        sk.setForces(ff + extra)
+        world.step()
+        Q[k + 1], V[k + 1] = sk.getPositions(), sk.getVelocities()
+        TAU[k] = -k_c * (Q[k + 1] - qr) - (c_c * V[k + 1]) + ff
+        sf = asm.sensor_forces()
+        F[k + 1] = [sf[s] for s in sensors]
+        if k % every == 0:
+            _progress(k / steps, progress)
+    _progress(1.0, progress)
+    QD[steps] = reference(T[steps], q0, amp, freqs, phases, w)[0]
+    TAU[steps] = TAU[steps - 1]
+    tau_c = TAU.copy()
+    tau_c[1:] = 0.5 * (TAU[1:] + TAU[:-1])
+    if not np.isfinite(Q).all():
+        raise RuntimeError("excitation simulation diverged (non-finite joint positions)")
+    model = "hiro3" if tool is None else f"hiro3+{tool}"
+    side = {
+        "model": model,
+        "gravity": [0.0, 0.0, -9.81],
+        "source": f"hiro simulate excitation --seed {seed} --duration {duration:g}" + (f" --tool {tool}" if tool else ""),
+        "excitation": {"seed": seed, "dt": dt, "band_hz": [F_MIN, F_MAX], "sines_per_joint": N_SINES,
+                       "gains": GAINS, "amplitude_rad": dict(zip(names, amp.round(6).tolist()))},
+        "notes": "simulated: tau is the joint-space controller torque centred on t (see hiro.simulate)",
+    }
+    if tool is not None:
+        side["fingers"] = dict(asm.assignment)
+        side["loop_error_m"] = float(asm.loop_error())
+    return Log(t=T, q={nm: Q[:, i] for i, nm in enumerate(names)}, dq={nm: V[:, i] for i, nm in enumerate(names)},
+               tau={nm: tau_c[:, i] for i, nm in enumerate(names)}, qd={nm: QD[:, i] for i, nm in enumerate(names)},
+               f={s: F[:, i] for i, s in enumerate(sensors)}, sidecar=side)
