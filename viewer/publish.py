@@ -1,0 +1,69 @@
+"""Serving a drawn scene until Ctrl-C, or writing it as one offline HTML file.
+
+:func:`publish` starts a :class:`~hiro.viewer.server.MeshcatServer`, lets ``draw(vis)`` fill it,
+then either
+
+* ``html=FILE``: writes meshcat's static export (a self-contained page that renders from
+  ``file://``, three.js included, no network) and stops the server; or
+* serves: prints the URL and, with ``block=True``, waits until Ctrl-C; with ``block=False`` it
+  returns the running server to the caller, who must ``close()`` it (tests do).
+
+The server is killed on every way out: normal return, exception, Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Callable
+
+from hiro.errors import HiroInputError
+
+from .server import MeshcatServer
+
+
+def write_html(path: str | Path, html: str) -> Path:
+    """Write ``html`` to ``path`` atomically (temp file + rename); returns the path."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise HiroInputError(f"--html {path}: folder {path.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(html)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def publish(draw: Callable, *, html: str | Path | None = None, block: bool = True, out=None):
+    """Draw into a fresh meshcat server and write, serve or hand it over (module docstring).
+
+    ``draw(vis)`` receives the ``meshcat.Visualizer``. Returns the written :class:`Path` with
+    ``html``; ``None`` after serving with ``block``; else the running :class:`MeshcatServer`.
+    ``out``: where the URL is printed (default stdout).
+    """
+    out = sys.stdout if out is None else out
+    server = MeshcatServer()
+    try:
+        draw(server.vis)
+        if html is not None:
+            return write_html(html, server.static_html())
+        print(f"meshcat: {server.url}", file=out, flush=True)
+        if not block:
+            handed_over, server = server, None
+            return handed_over
+        print("serving; press Ctrl-C to stop", file=out, flush=True)
+        while server.alive:
+            time.sleep(0.2)
+        raise RuntimeError(f"the meshcat server stopped unexpectedly (exit code {server.proc.returncode})")
+    except KeyboardInterrupt:
+        return None
+    finally:
+        if server is not None:
+            server.close()
