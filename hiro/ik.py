@@ -15,6 +15,9 @@ import numpy as np
 
 from hiro.kinematics import Hand
 
+#: a contact counts as reached when the seat is within this distance of it [m]
+REACH_TOL = 1e-6
+
 
 @dataclass
 class IKResult:
@@ -26,7 +29,7 @@ class IKResult:
     sigma_min: float       # σ_min of D_Fi J_Fi at q [m/rad]
 
 
-def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e-7, max_iter: int = 40,
+def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e-11, max_iter: int = 40,
                     seeds: int = 3) -> IKResult:
     """Joint angles of ``finger`` placing its sphere seat at ``p_base`` (Σ_b, m) within the joint
     limits. ``q0`` warm-starts; the other seeds are the mid-range posture and a flexed one.
@@ -71,4 +74,4 @@ def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e
     hand.set_q(finger, q)
     s = np.linalg.svd(hand.contact_jacobian(finger), compute_uv=False)
     at_limit = bool(np.any(q - lo < 1e-6) or np.any(hi - q < 1e-6))
-    return IKResult(finger, q, err, err < max(tol * 10, 1e-6), at_limit, float(s[-1]))
+    return IKResult(finger, q, err, err < REACH_TOL, at_limit, float(s[-1]))

@@ -157,11 +157,18 @@ class ToolKinematics:
 
     # -- Jacobians
     def _S(self) -> np.ndarray:
-        """Maps v_tool = [ᵇṗ, ᵇω, θ̇] to DART's generalized velocity [ω_body, v_body, θ̇]."""
-        A = self.root.getWorldTransform().rotation().T @ self.hand.R_wb
+        """Maps v_tool = [ᵇṗ, ᵇω, θ̇] to DART's generalized velocity of the tool skeleton.
+
+        Read from DART itself: the root body's world Jacobian J_r (6×6 over the FreeJoint dofs,
+        rows [ω; v] in world coordinates) gives g = J_r⁻¹ [ᵂR_b ᵇω; ᵂR_b ᵇṗ], so the result does
+        not depend on the FreeJoint's velocity convention."""
+        Jr = self.skel.getJacobian(self.root, WORLD)[:, :6]
+        R = self.hand.R_wb
+        A = np.zeros((6, 6))
+        A[0:3, 3:6] = R
+        A[3:6, 0:3] = R
         S = np.zeros((self.n, self.n))
-        S[0:3, 3:6] = A
-        S[3:6, 0:3] = A
+        S[:6, :6] = np.linalg.solve(Jr, A)
         if self.k:
             S[6:, 6:] = np.eye(self.k)
         return S
@@ -259,6 +266,8 @@ def tool_forward_kinematics(hand: Hand, tool: ToolKinematics, pairs: list[tuple[
         D = tool.D_tool(contacts)
         dx = -np.linalg.lstsq(D, r, rcond=None)[0]
         tool.move(dx, 1.0)
+        if np.linalg.norm(dx) < 1e-13:
+            break
     cur = np.array([tool.contact_base(c) for c in contacts])
     res = float(np.max(np.linalg.norm(cur - target, axis=1)))
     return ForwardResult(tool.pose_base(), tool.joint_positions(), res, it)

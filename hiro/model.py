@@ -143,13 +143,12 @@ def set_armature(skel, name: str, armature: float) -> None:
     inertia = armature * np.outer(a, a) + 1e-3 * armature * (np.eye(3) - np.outer(a, a)) + np.eye(3) * 1e-12
     rotor = skel.getBodyNode(f"{child.getName()}_rotor")
     if rotor is None:
-        jp = dart.dynamics.WeldJointProperties()
-        jp.mName = f"{child.getName()}_rotor_fix"
+        weld, rotor = skel.createWeldJointAndBodyNodePair(child)
+        weld.setName(f"{child.getName()}_rotor_fix")
+        rotor.setName(f"{child.getName()}_rotor")
         T = dart.math.Isometry3()
         T.set_translation(origin)
-        jp.mT_ParentBodyToJoint = T
-        bp = dart.dynamics.BodyNodeProperties(dart.dynamics.BodyNodeAspectProperties(f"{child.getName()}_rotor"))
-        _, rotor = skel.createWeldJointAndBodyNodePair(child, jp, bp)
+        weld.setTransformFromParentBodyNode(T)
     rotor.setInertia(dart.dynamics.Inertia(_ROTOR_MASS, np.zeros(3), inertia))
 
 

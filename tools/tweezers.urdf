@@ -2,7 +2,8 @@
 <!-- Tweezers-type tool device (T-RO 2013 §IV): two arms joined by one hinge (axis e = z_tool at the
      rear end, the tool frame's origin). Arm 2 (link "tweezers") carries the tool frame and contacts
      C2, C3; arm 1 rotates by theta and carries C1 (spec §4). Dimensions are spec §5.3 placeholders
-     [assumed]: arm length 0.12 m, C1 at 0.06 m on arm 1, C2 and C3 at 0.03 and 0.07 m on arm 2;
+     [assumed]: arm length 0.12 m, C1 at 0.06 m on arm 1, C2 and C3 at 0.07 and 0.03 m on arm 2 (spec order swapped so that
+     the index holds contact_2 at the nominal pose);
      the spheres sit 8 mm outside the arms [assumed]. -->
 <robot name="tweezers">
   <material name="arm"><color rgba="0.70 0.72 0.75 1"/></material>
@@ -33,6 +34,6 @@
     <visual><geometry><sphere radius="0.004"/></geometry><material name="steel"/></visual>
   </link>
   <joint name="contact_1_fix" type="fixed"><parent link="arm1"/><child link="contact_1"/><origin xyz="0.06 0.008 0"/></joint>
-  <joint name="contact_2_fix" type="fixed"><parent link="tweezers"/><child link="contact_2"/><origin xyz="0.03 -0.008 0"/></joint>
-  <joint name="contact_3_fix" type="fixed"><parent link="tweezers"/><child link="contact_3"/><origin xyz="0.07 -0.008 0"/></joint>
+  <joint name="contact_2_fix" type="fixed"><parent link="tweezers"/><child link="contact_2"/><origin xyz="0.07 -0.008 0"/></joint>
+  <joint name="contact_3_fix" type="fixed"><parent link="tweezers"/><child link="contact_3"/><origin xyz="0.03 -0.008 0"/></joint>
 </robot>

@@ -1,0 +1,64 @@
+"""The parameter file, the generated URDF, and the adjustable joint dynamics."""
+
+import numpy as np
+import pytest
+
+from hiro.errors import HiroInputError
+from hiro.model import get_armature, load_skeleton, set_armature, set_damping
+from hiro.params import load_params, placeholders, value
+from hiro.robot import ALL_JOINTS, hiro_urdf_path, urdf_text
+
+
+def test_shipped_urdf_is_generated_from_the_parameter_file():
+    assert hiro_urdf_path().read_text() == urdf_text(), "run `python -m hiro.robot` to regenerate hiro3.urdf"
+
+
+def test_every_geometric_number_is_flagged_placeholder():
+    P = load_params()
+    ph = placeholders(P)
+    for key in ("finger.l0", "finger.l1", "finger.l2", "arm.upper_arm", "finger.lower_deg", "arm.lower_deg"):
+        assert key in ph
+    assert P["experiment.max_displayable_stiffness"].source == "seed"
+    assert P["meta.active_dof"].value == 21
+
+
+def test_hiro_structure_21_dof_and_frames():
+    sk = load_skeleton(hiro_urdf_path())
+    assert sk.getNumDofs() == 21
+    assert sorted(sk.getDof(i).getName() for i in range(21)) == sorted(ALL_JOINTS)
+    for f in ("thumb", "index", "middle", "ring", "little"):
+        assert sk.getBodyNode(f"{f}_sensor") is not None and sk.getBodyNode(f"{f}_seat") is not None
+        seat = sk.getBodyNode(f"{f}_seat").getTransform(sk.getBodyNode(f"{f}_l3")).translation()
+        assert np.allclose(seat, [value(load_params(), "finger.l2"), 0, 0])
+    lo = sk.getDof("thumb_j1").getPositionLowerLimit()
+    hi = sk.getDof("thumb_j1").getPositionUpperLimit()
+    assert np.isclose(np.degrees(lo), -30) and np.isclose(np.degrees(hi), 60)
+
+
+def test_armature_adds_exactly_to_the_mass_matrix_diagonal():
+    sk = load_skeleton(hiro_urdf_path())
+    P = load_params()
+    expected = value(P, "finger.rotor_inertia") * value(P, "finger.gear_ratio")[2] ** 2
+    assert get_armature(sk, "index_j3") == pytest.approx(expected, rel=1e-6)
+    i = sk.getDof("index_j3").getIndexInSkeleton()
+    M0 = sk.getMassMatrix()[i, i]
+    set_armature(sk, "index_j3", expected + 5e-4)
+    assert sk.getMassMatrix()[i, i] - M0 == pytest.approx(5e-4, rel=1e-6)
+    set_damping(sk, "index_j3", 0.3)
+    assert sk.getJoint("index_j3").getDampingCoefficient(0) == 0.3
+
+
+def test_armature_on_a_model_without_rotor_bodies(tmp_path):
+    urdf = tmp_path / "pend.urdf"
+    urdf.write_text("""<robot name="p"><link name="base"/><link name="arm"><inertial><origin xyz="0 0 -0.1"/>
+    <mass value="0.5"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+    <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="10"/></joint></robot>""")
+    sk = load_skeleton(urdf)
+    M0 = sk.getMassMatrix()[0, 0]
+    assert M0 == pytest.approx(1e-4 + 0.5 * 0.01)
+    set_armature(sk, "j", 2e-3)
+    assert sk.getMassMatrix()[0, 0] - M0 == pytest.approx(2e-3, rel=1e-6)
+    assert get_armature(sk, "j") == pytest.approx(2e-3, rel=1e-6)
+    with pytest.raises(HiroInputError, match="no joint 'nope'"):
+        set_armature(sk, "nope", 1e-3)
