@@ -34,8 +34,11 @@ class ArrowStyle:
 
 
 def add_arrow(vis, style: ArrowStyle) -> None:
-    """Create the shaft and head objects of an arrow under the meshcat visualizer path ``vis``."""
-    mat = g.MeshLambertMaterial(color=style.color)
+    """Create the shaft and head objects of an arrow under the meshcat visualizer path ``vis``.
+
+    Arrows are drawn on top of the model (no depth test, in three.js's transparent pass, which
+    comes after the opaque bodies), so a force inside the tool body still shows."""
+    mat = g.MeshLambertMaterial(color=style.color, transparent=True, opacity=1.0, depthTest=False)
     vis["shaft"].set_object(g.Cylinder(1.0, style.radius), mat)
     vis["head"].set_object(g.Cylinder(1.0, radiusTop=0.0, radiusBottom=style.head_radius), mat)
 

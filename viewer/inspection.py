@@ -108,7 +108,7 @@ def draw_inspection(vis, world, inspection: Inspection, *, root: str = "hiro") -
     return scene
 
 
-def set_camera(vis, distance: float = 0.3) -> None:
+def set_camera(vis, distance: float = 0.25) -> None:
     """Hide meshcat's grid and axes (a floor and a frame that mean nothing here, the axes' colours
     would mix with the overlays') and look at the meshcat origin from the front-right, above
     (meshcat 0.3.2 has no set_cam_pos: the camera object's ``position`` is in the y-up frame,
@@ -173,8 +173,10 @@ def inspect_assembly(asm, forces: dict[str, np.ndarray] | None = None, *, f_C=No
         origin = np.asarray(tool.getRootBodyNode().getWorldTransform().translation(), float)
         W = tool_wrench(asm.D_tool(), f_C) if wrench is None else np.asarray(wrench, float)
         F, M = R_wb @ W[:3], R_wb @ W[3:6]
-        ins.numbers["F_tool [N]"] = W[:3].round(4).tolist()
-        ins.numbers["tau_tool [N m]"] = W[3:6].round(5).tolist()
+        ins.numbers["F_tool force [N, hand base]"] = W[:3].round(4).tolist()
+        ins.numbers["F_tool moment about the tool origin [N m, hand base]"] = W[3:6].round(5).tolist()
+        if W.size > 6:
+            ins.numbers["tau_tool, tool joints [N m or N]"] = W[6:].round(5).tolist()
     # one force scale for fingertip and tool forces, so that their lengths compare
     fs = auto_scale(fw if F is None else np.vstack([fw, F])) if force_scale is None else float(force_scale)
     for (f, c), v in zip(pairs, fw):

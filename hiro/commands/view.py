@@ -1,0 +1,94 @@
+"""``hiro view TOOL|LOG``: meshcat visual inspection of the DART model.
+
+* ``hiro view knife [--fingers auto|thumb,index,middle] [--ellipsoid]``: HIRO III holding the tool:
+  arm, hand, fingers, tool and its contact spheres; the connected fingers highlighted (orange),
+  the unused ones greyed; fingertip force arrows (magenta) and the tool wrench at the tool origin
+  (force green, moment yellow); ``--ellipsoid``: the tool's translational manipulability
+  ellipsoid (cyan). The forces are the fingertip sensor readings after ``--settle`` seconds of
+  passive simulation under gravity.
+* ``hiro view run.csv``: plays a ``hiro-log/1`` log back as a meshcat animation at ``--fps``
+  frames per second, forces included (the model comes from the sidecar or ``--model``).
+
+Prints the URL and serves until Ctrl-C; ``--html FILE`` writes one self-contained offline HTML
+page instead (meshcat's static export). TOOL is a built-in name or a tool URDF path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from hiro.errors import HiroInputError
+
+
+def is_log(target: str) -> bool:
+    """A log is a ``.csv`` file (a tool is a name or a ``.urdf``/``.toml`` path)."""
+    return Path(target).suffix.lower() == ".csv"
+
+
+def choose_fingers(tool: str, fingers: str):
+    """``--fingers`` as :func:`hiro.assembly.assemble` takes it. ``auto``: the connection
+    analysis's choice (``hiro.analyses.connect.choose_fingers(tool)``) when it exists, else the
+    assembly's default (thumb, index, middle on contact_1..3)."""
+    if fingers != "auto":
+        return fingers
+    try:
+        from hiro.analyses.connect import choose_fingers as pick
+    except ImportError:
+        return None
+    return pick(tool)
+
+
+def view_tool(args: argparse.Namespace) -> int:
+    from hiro.assembly import assemble
+    from hiro.viewer import inspect_assembly, show_assembly
+
+    asm = assemble(args.target, choose_fingers(args.target, args.fingers))
+    if args.settle < 0:
+        raise HiroInputError(f"--settle must be >= 0, got {args.settle}")
+    asm.step(int(round(args.settle / asm.world.getTimeStep())))
+    ins = inspect_assembly(asm, ellipsoid=args.ellipsoid, force_scale=args.force_scale)
+    print(f"fingers: {', '.join(f'{f}->{c}' for f, c in asm.pairs)}; loop error {asm.loop_error() * 1e3:.3f} mm")
+    for k, v in ins.numbers.items():
+        print(f"  {k}: {v}")
+    sys.stdout.flush()
+    result = show_assembly(asm, inspection=ins, html=args.html, block=True, out=sys.stdout)
+    if args.html:
+        print(f"wrote {result}")
+    return 0
+
+
+def view_log(args: argparse.Namespace) -> int:
+    from hiro.viewer import show_log
+
+    result = show_log(args.target, model=args.model, fps=args.fps, html=args.html, out=sys.stdout)
+    pb = show_log.last
+    if pb is not None:
+        print("playback: " + ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in pb.info.items()))
+    if args.html:
+        print(f"wrote {result}")
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.html and Path(args.html).suffix.lower() not in (".html", ".htm"):
+        raise HiroInputError(f"--html {args.html}: give a file name ending in .html")
+    return view_log(args) if is_log(args.target) else view_tool(args)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("view", help="meshcat view of a tool held by HIRO III, or playback of a log",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("target", metavar="TOOL|LOG", help="built-in tool (knife, tweezers), tool .urdf, or log .csv")
+    p.add_argument("--fingers", default="auto",
+                   help="auto (default) or a comma list in contact order, e.g. thumb,index,middle")
+    p.add_argument("--ellipsoid", action="store_true", help="draw the tool's manipulability ellipsoid")
+    p.add_argument("--settle", type=float, default=0.3, metavar="S",
+                   help="seconds of passive simulation before reading the sensor forces (default 0.3)")
+    p.add_argument("--force-scale", type=float, default=None, metavar="M_PER_N",
+                   help="arrow length per newton [m/N] (default: longest arrow 8 cm)")
+    p.add_argument("--model", default=None, help="log playback: model to play on (overrides the sidecar)")
+    p.add_argument("--fps", type=float, default=30.0, help="log playback: display frames per second (default 30)")
+    p.add_argument("--html", default=None, metavar="FILE", help="write a self-contained offline HTML page instead of serving")
+    p.set_defaults(func=_run)

@@ -1,0 +1,308 @@
+"""Playing a ``hiro-log/1`` log back as a meshcat animation, thinned to display rate.
+
+Steps (:func:`log_animation`):
+
+1. :func:`check_log_matches` — every ``q:<joint>`` names a degree of freedom and every
+   ``f:<sensor>`` a body of the model's world, or :class:`LogModelMismatchError` (one line);
+2. :func:`frame_times` — the display frames ``t_k = t_0 + k / fps`` [s], ``k = 0..m-1``, and the
+   positions and forces linearly interpolated there (a 1 kHz log is not sent sample by sample);
+3. per frame: set the logged joints in DART; place the tool — from its own logged DOFs when the
+   log has them all, else from the finger angles through the loop closures
+   (:func:`hiro.kinematics.tool_forward_kinematics`); read every drawn body's world transform;
+4. one meshcat ``Animation``: position and quaternion tracks per body group, and per force arrow
+   the group pose plus the shaft/head position and scale tracks (:mod:`hiro.viewer.arrows`).
+   Fingertip force ``f:<sensor>`` [N] (sensor frame) is drawn in the world at the sphere seat of
+   that finger (``<finger>_seat``) when there is one, else at the sensor origin; with a tool and
+   every connected finger's sensor logged, the tool wrench ``D_toolᵀ f_C`` too.
+
+The animation runs in real time (clip ``fps`` = display rate) and shows in meshcat's
+"Animations" controls; it is part of the static HTML export as well.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import meshcat.animation as ma
+import numpy as np
+
+from hiro.errors import HiroInputError
+
+from .arrows import arrow_frames, auto_scale
+from .inspection import (FINGER_FORCE_STYLE, TOOL_FORCE_STYLE, TOOL_MOMENT_STYLE, finger_style,
+                         set_camera, tool_skeleton)
+from .scene import Scene, skeletons_of
+
+DISPLAY_FPS = 30.0
+
+
+class LogModelMismatchError(HiroInputError):
+    """A log that names joints or sensors the model does not have."""
+
+
+@dataclass
+class Model:
+    """What a log is played on: a DART ``world``, an optional assembly ``asm`` (HIRO + tool,
+    for the loop closures and the wrench) and a ``name`` for messages."""
+
+    world: object
+    name: str
+    asm: object | None = None
+
+
+def read_sidecar(csv_path: str | Path) -> dict:
+    """The JSON sidecar next to a log (``{}`` when absent)."""
+    p = Path(csv_path).with_suffix(".json")
+    if not p.is_file():
+        return {}
+    try:
+        return json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise HiroInputError(f"{p}: not a JSON sidecar ({exc})") from None
+
+
+def model_for(spec: str | None, *, fingers=None, log_path: str | Path | None = None) -> Model:
+    """The model a log names (sidecar ``model`` or ``--model``): ``hiro3``, ``hiro3+<tool>``
+    (a built-in tool name or a tool URDF path; ``fingers`` from the sidecar), or a path to any
+    URDF (relative to the log), loaded alone with a fixed base. Default ``hiro3``."""
+    import dartpy as dart
+
+    from hiro.assembly import assemble
+
+    spec = (spec or "hiro3").strip()
+    base = Path(log_path).parent if log_path else Path(".")
+    if spec == "hiro3" or spec.startswith("hiro3+"):
+        tool = spec.split("+", 1)[1] if "+" in spec else None
+        if tool and (tool.endswith(".urdf") or tool.endswith(".toml")) and not Path(tool).is_absolute():
+            tool = str(base / tool)
+        asm = assemble(tool, fingers if tool else None, gravity=(0.0, 0.0, 0.0))
+        return Model(asm.world, spec, asm)
+    from hiro.model import load_skeleton
+
+    p = Path(spec)
+    if not p.is_absolute():
+        p = base / p
+    if p.suffix != ".urdf":
+        raise HiroInputError(f"model {spec!r}: give hiro3, hiro3+<tool> or a path to a .urdf")
+    world = dart.simulation.World()
+    world.addSkeleton(load_skeleton(p))
+    return Model(world, str(spec))
+
+
+def _find_dof(world, name: str):
+    for sk in skeletons_of(world):
+        d = sk.getDof(name)
+        if d is not None:
+            return sk, d.getIndexInSkeleton()
+    return None
+
+
+def _find_body(world, name: str):
+    for sk in skeletons_of(world):
+        b = sk.getBodyNode(name)
+        if b is not None:
+            return b
+    return None
+
+
+def check_log_matches(log, model: Model) -> None:
+    """Raise :class:`LogModelMismatchError` (one line, naming the file and the first unknown
+    column) unless every logged joint and sensor exists in ``model``."""
+    where = getattr(log, "path", None) or "log"
+    if len(log.t) == 0:
+        raise LogModelMismatchError(f"{where}: has no rows")
+    for j in log.q:
+        if _find_dof(model.world, j) is None:
+            raise LogModelMismatchError(
+                f"{where}: column q:{j} names joint {j!r}, which model {model.name} does not have")
+    for s in log.f:
+        if _find_body(model.world, s) is None:
+            raise LogModelMismatchError(
+                f"{where}: column f:{s}:x names sensor {s!r}, which model {model.name} has no link for")
+    if not log.q and not log.f:
+        raise LogModelMismatchError(f"{where}: has neither q: nor f: columns; nothing to play back")
+
+
+def frame_times(t: np.ndarray, fps: float = DISPLAY_FPS) -> np.ndarray:
+    """Display frame times [s]: ``t[0] + k/fps`` up to ``t[-1]`` (at least one frame)."""
+    t = np.asarray(t, float)
+    if fps <= 0:
+        raise HiroInputError(f"--fps must be > 0, got {fps}")
+    m = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
+    return t[0] + np.arange(m) / fps
+
+
+def _interp(t_frames, t, y):
+    y = np.asarray(y, float)
+    if y.ndim == 1:
+        return np.interp(t_frames, t, y)
+    return np.column_stack([np.interp(t_frames, t, y[:, k]) for k in range(y.shape[1])])
+
+
+def _quat_xyzw(R: np.ndarray) -> np.ndarray:
+    """(m, 3, 3) rotation matrices -> (m, 4) unit quaternions x, y, z, w (three.js order)."""
+    m = R.shape[0]
+    q = np.empty((m, 4))
+    tr = np.trace(R, axis1=1, axis2=2)
+    for i in range(m):  # Shepperd's method, branch per matrix (m is a few hundred)
+        r = R[i]
+        if tr[i] > 0:
+            s = 2.0 * np.sqrt(tr[i] + 1.0)
+            q[i] = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
+        else:
+            k = int(np.argmax([r[0, 0], r[1, 1], r[2, 2]]))
+            a, b, c = k, (k + 1) % 3, (k + 2) % 3
+            s = 2.0 * np.sqrt(1.0 + r[a, a] - r[b, b] - r[c, c])
+            v = np.empty(3)
+            v[a] = 0.25 * s
+            v[b] = (r[b, a] + r[a, b]) / s
+            v[c] = (r[c, a] + r[a, c]) / s
+            q[i] = [v[0], v[1], v[2], (r[c, b] - r[b, c]) / s]
+    return q
+
+
+def _track(name: str, jstype: str, values: np.ndarray) -> ma.AnimationTrack:
+    vals = np.asarray(values, float).tolist()
+    return ma.AnimationTrack(name, jstype, list(range(len(vals))), vals)
+
+
+@dataclass
+class Playback:
+    """The result of :func:`log_animation`: the meshcat ``animation``, the ``scene`` it moves,
+    the frame ``times`` [s], the force ``arrows`` (path -> style) and figures for the report."""
+
+    animation: ma.Animation
+    scene: Scene
+    times: np.ndarray
+    arrows: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+    centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+def log_animation(log, model: Model, vis, *, fps: float = DISPLAY_FPS, root: str = "hiro",
+                  force_scale: float | None = None) -> Playback:
+    """Build the animation of ``log`` on ``model`` (module docstring). ``vis`` is the
+    ``meshcat.Visualizer`` the animation will be sent to (only its paths are used here)."""
+    check_log_matches(log, model)
+    world, asm = model.world, model.asm
+    t = np.asarray(log.t, float)
+    times = frame_times(t, fps)
+    m = len(times)
+    connected = dict(getattr(asm, "assignment", {}) or {})
+    scene = Scene(world, root=root, style=finger_style(connected) if asm is not None else None)
+
+    # joint trajectories at the frames, grouped per skeleton
+    per_skel: dict[int, tuple[object, list[int], list[np.ndarray]]] = {}
+    for j, y in log.q.items():
+        sk, idx = _find_dof(world, j)
+        entry = per_skel.setdefault(id(sk), (sk, [], []))
+        entry[1].append(idx)
+        entry[2].append(_interp(times, t, y))
+    tool = tool_skeleton(asm) if asm is not None else None
+    tool_logged = tool is not None and id(tool) in per_skel and len(per_skel[id(tool)][1]) == tool.getNumDofs()
+    closes_loop = tool is not None and not tool_logged and bool(connected)
+    if closes_loop:
+        from hiro.kinematics import tool_forward_kinematics
+
+    forces = {s: _interp(times, t, np.nan_to_num(y)) for s, y in log.f.items()}
+    sensor_body = {s: _find_body(world, s) for s in forces}
+    seat_body = {}
+    for s, b in sensor_body.items():
+        seat = _find_body(world, s[: -len("_sensor")] + "_seat") if s.endswith("_sensor") else None
+        seat_body[s] = seat if seat is not None else b
+    wrench_ok = tool is not None and connected and all(f"{f}_sensor" in forces for f in connected)
+
+    nb = len(scene.bodies)
+    T = np.empty((m, nb, 4, 4))
+    f_origin = {s: np.empty((m, 3)) for s in forces}
+    f_world = {s: np.empty((m, 3)) for s in forces}
+    W = np.zeros((m, 6)) if wrench_ok else None
+    tool_origin = np.empty((m, 3)) if wrench_ok else None
+    residual = 0.0
+    for k in range(m):
+        for sk, idx, ys in per_skel.values():
+            q = sk.getPositions()
+            q[idx] = [y[k] for y in ys]
+            sk.setPositions(q)
+        if asm is not None:
+            asm.hand.refresh_base()  # the arm may be logged too
+        if closes_loop:
+            fk = tool_forward_kinematics(asm.hand, asm.tool, asm.pairs)
+            residual = max(residual, fk.residual)
+        for i, b in enumerate(scene.bodies):
+            T[k, i] = b.body.getWorldTransform().matrix()
+        for s in forces:
+            R_ws = sensor_body[s].getWorldTransform().rotation()
+            f_world[s][k] = R_ws @ forces[s][k]
+            f_origin[s][k] = seat_body[s].getWorldTransform().translation()
+        if wrench_ok:
+            from hiro.kinematics import tool_wrench
+
+            R_wb = asm.robot.getBodyNode("hand_base").getWorldTransform().rotation()
+            f_C = np.concatenate([R_wb.T @ f_world[f"{f}_sensor"][k] for f, _ in asm.pairs])
+            w = tool_wrench(asm.D_tool(), f_C)
+            W[k] = np.concatenate([R_wb @ w[:3], R_wb @ w[3:6]])
+            tool_origin[k] = tool.getRootBodyNode().getWorldTransform().translation()
+        if k == 0:
+            centre = playback_centre(model)
+
+    anim = ma.Animation(default_framerate=fps)
+    base = vis[root]
+    for i, b in enumerate(scene.bodies):
+        path = vis[b.path].path
+        anim.clips[path] = ma.AnimationClip(tracks={
+            "position": _track("position", "vector3", T[:, i, :3, 3]),
+            "quaternion": _track("quaternion", "quaternion", _quat_xyzw(T[:, i, :3, :3])),
+        }, fps=fps)
+    arrows = {}
+    vecs = [f_world[s] for s in forces] + ([W[:, :3]] if wrench_ok else [])
+    fs = auto_scale(np.vstack(vecs)) if (force_scale is None and vecs) else float(force_scale or 0.0)
+    items = [(f"forces/{s}", f_origin[s], f_world[s], FINGER_FORCE_STYLE, fs) for s in forces]
+    if wrench_ok:
+        items += [("wrench/force", tool_origin, W[:, :3], TOOL_FORCE_STYLE, fs),
+                  ("wrench/moment", tool_origin, W[:, 3:], TOOL_MOMENT_STYLE, auto_scale(W[:, 3:]))]
+    for path, origin, vec, style, scale in items:
+        fr = arrow_frames(origin, vec, scale, style)
+        node = base[path]
+        anim.clips[node.path] = ma.AnimationClip(tracks={
+            "position": _track("position", "vector3", fr["position"]),
+            "quaternion": _track("quaternion", "quaternion", fr["quaternion"])}, fps=fps)
+        for child in ("shaft", "head"):
+            anim.clips[node[child].path] = ma.AnimationClip(tracks={
+                "position": _track("position", "vector3", fr[f"{child}_position"]),
+                "scale": _track("scale", "vector3", fr[f"{child}_scale"])}, fps=fps)
+        arrows[path] = style
+    info = {"frames": m, "fps": fps, "duration [s]": float(t[-1] - t[0]), "samples": int(len(t)),
+            "bodies": nb, "force arrows": len(arrows)}
+    if closes_loop:
+        info["tool pose from loop closure, max residual [m]"] = residual
+    return Playback(anim, scene, times, arrows, info, centre)
+
+
+def draw_playback(vis, pb: Playback, *, root: str = "hiro", play: bool = True) -> None:
+    """Send the scene, the arrow objects and the animation of ``pb`` to ``vis``; the first
+    frame's tool origin (else hand base) is put at meshcat's origin, where the camera looks."""
+    from .arrows import add_arrow
+
+    shift = np.eye(4)
+    shift[:3, 3] = -np.asarray(pb.centre, float)
+    vis[root].set_transform(shift)
+    pb.scene.draw(vis)
+    for path, style in pb.arrows.items():
+        add_arrow(vis[root][path], style)
+    set_camera(vis)
+    vis.set_animation(pb.animation, play=play, repetitions=1)
+
+
+def playback_centre(model: Model) -> np.ndarray:
+    """Where the camera looks: the tool origin, else the hand base, else 0 (current state)."""
+    tool = tool_skeleton(model.asm) if model.asm is not None else None
+    if tool is not None:
+        return np.asarray(tool.getRootBodyNode().getWorldTransform().translation(), float)
+    for sk in skeletons_of(model.world):
+        b = sk.getBodyNode("hand_base")
+        if b is not None:
+            return np.asarray(b.getWorldTransform().translation(), float)
+    return np.zeros(3)

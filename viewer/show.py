@@ -1,0 +1,74 @@
+"""The two things ``hiro view`` shows, as functions the command line, ``hiro connect --view`` and
+the tests call: :func:`show_assembly` (a tool held by the chosen fingers, with forces) and
+:func:`show_log` (a log played back). Both serve until Ctrl-C, or write one offline HTML file
+(``html=``), or with ``block=False`` return the running server; see :mod:`hiro.viewer.publish`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .inspection import Inspection, draw_inspection, inspect_assembly
+from .playback import DISPLAY_FPS, Model, draw_playback, log_animation, model_for, read_sidecar
+from .publish import publish
+
+
+def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = False,
+                  html: str | Path | None = None, block: bool = True, out=None,
+                  force_scale: float | None = None, inspection: Inspection | None = None):
+    """Show an :class:`hiro.assembly.Assembly`: arm, hand, fingers, tool and contact spheres;
+    connected fingers highlighted, unused ones greyed; fingertip force arrows (magenta), the
+    tool-wrench force (green) and moment (yellow) at the tool origin; optionally the tool's
+    manipulability ellipsoid (cyan).
+
+    ``forces``: ``<finger>_sensor -> (3,)`` [N] in the sensor frame (default
+    ``asm.sensor_forces()``), or ``f_C`` (3n,) [N] in Σ_b in ``asm.pairs`` order (what the
+    connection analysis computes). ``wrench``: ``col[F_tool, τ_tool]`` in Σ_b (default
+    ``D_toolᵀ f_C``). ``html``: write the static page there and return its path. Otherwise serve;
+    ``block=True`` returns after Ctrl-C, ``block=False`` returns the running
+    :class:`~hiro.viewer.server.MeshcatServer` (call ``close()``).
+    ``inspection``: draw this :class:`~hiro.viewer.inspection.Inspection` (from
+    :func:`~hiro.viewer.inspection.inspect_assembly`) instead of computing one from the other
+    arguments. The one drawn is kept as ``show_assembly.last``.
+    """
+    ins = inspection or inspect_assembly(asm, forces, f_C=f_C, wrench=wrench, ellipsoid=ellipsoid,
+                                         force_scale=force_scale)
+    show_assembly.last = ins
+    return publish(lambda vis: draw_inspection(vis, asm.world, ins), html=html, block=block, out=out)
+
+
+show_assembly.last: Inspection | None = None
+
+
+def load_log(path: str | Path, model: str | None = None) -> tuple[object, Model]:
+    """Read a log and build the model it names (``model`` overrides the sidecar's ``model``).
+    Raises :class:`hiro.errors.HiroInputError` (one line) for a bad file or unknown model."""
+    from hiro.errors import HiroInputError
+    from hiro.logfile import read_log
+
+    path = Path(path)
+    if not path.is_file():
+        raise HiroInputError(f"{path}: no such log file")
+    side = read_sidecar(path)
+    log = read_log(path)
+    mdl = model_for(model or side.get("model"), fingers=side.get("fingers"), log_path=path)
+    return log, mdl
+
+
+def show_log(path: str | Path, *, model: str | None = None, fps: float = DISPLAY_FPS,
+             html: str | Path | None = None, block: bool = True, out=None):
+    """Play the ``hiro-log/1`` log at ``path`` back on its model, thinned to ``fps`` frames per
+    second, fingertip forces (and the tool wrench) included. ``html``/``block`` as in
+    :func:`show_assembly`. The :class:`~hiro.viewer.playback.Playback` is kept as
+    ``show_log.last``."""
+    log, mdl = load_log(path, model)
+
+    def draw(vis):
+        pb = log_animation(log, mdl, vis, fps=fps)
+        show_log.last = pb
+        draw_playback(vis, pb)
+
+    return publish(draw, html=html, block=block, out=out)
+
+
+show_log.last = None
