@@ -117,8 +117,9 @@ class Browser:
                 raise BrowserError(f"meshcat scene not ready after {timeout} s ({len(objs)} objects)")
             time.sleep(0.25)
 
-    def run(self, script: str):
-        return self.driver.execute_script(script)
+    def run(self, script: str, *args):
+        """Run JavaScript in the page (``arguments[i]`` are ``args``); returns its result."""
+        return self.driver.execute_script(script, *args)
 
     def screenshot(self, settle: float = 1.0) -> np.ndarray:
         """(h, w, 3) uint8 RGB screenshot, after ``settle`` [s] for the renderer to draw."""

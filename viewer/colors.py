@@ -1,8 +1,9 @@
 """The viewer's own colours, chosen to be told apart from the model's and from each other by hue.
 
-The HIRO URDF uses greys, a blue sensor (hue ≈ 218°) and a red magnet seat (hue ≈ 0°); meshcat's
-background is a grey gradient. The overlays below sit at other hues so that a screenshot can be
-checked by counting pixels of each hue (see :func:`hue_mask`), shading notwithstanding.
+Taken already: the HIRO URDF's greys, blue sensors (hue ≈ 218°) and red magnet seats (0°); the
+built-in tools' brown handle (30°) and yellow steel spheres (46°); meshcat's background gradient
+(light blue ≈ 203° to navy 240°). The overlays sit at free hues so that a screenshot can be checked
+by counting pixels of each hue (see :func:`hue_mask`), shading notwithstanding.
 
 Colours are ``0xRRGGBB`` integers, as meshcat materials take them.
 """
@@ -11,17 +12,17 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Links of the fingers that hold the tool (and the tool contacts they hold): orange, hue 33°.
-CONNECTED = 0xFF8C00
+#: Links of the fingers that hold the tool (and the tool contacts they hold): chartreuse, hue 90°.
+CONNECTED = 0x80FF00
 #: Every body of a finger that does not hold the tool: light grey, drawn translucent.
 UNUSED = 0xB4B4B4
 UNUSED_OPACITY = 0.35
 #: Fingertip (sensor) force arrows: magenta, hue 300°.
 FINGER_FORCE = 0xFF00FF
-#: Force part of the tool wrench: green, hue 120°.
-TOOL_FORCE = 0x00C000
-#: Moment part of the tool wrench: yellow, hue 55°.
-TOOL_MOMENT = 0xFFD500
+#: Force part of the tool wrench: spring green, hue 150°.
+TOOL_FORCE = 0x00FF80
+#: Moment part of the tool wrench: violet, hue 273°.
+TOOL_MOMENT = 0x8C00FF
 #: Manipulability ellipsoid of the tool: cyan, hue 180°, translucent.
 ELLIPSOID = 0x00E0E0
 ELLIPSOID_OPACITY = 0.3

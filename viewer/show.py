@@ -18,7 +18,7 @@ def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = 
                   force_scale: float | None = None, inspection: Inspection | None = None):
     """Show an :class:`hiro.assembly.Assembly`: arm, hand, fingers, tool and contact spheres;
     connected fingers highlighted, unused ones greyed; fingertip force arrows (magenta), the
-    tool-wrench force (green) and moment (yellow) at the tool origin; optionally the tool's
+    tool-wrench force (spring green) and moment (violet) at the tool origin; optionally the tool's
     manipulability ellipsoid (cyan).
 
     ``forces``: ``<finger>_sensor -> (3,)`` [N] in the sensor frame (default

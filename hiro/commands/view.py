@@ -1,9 +1,9 @@
 """``hiro view TOOL|LOG``: meshcat visual inspection of the DART model.
 
 * ``hiro view knife [--fingers auto|thumb,index,middle] [--ellipsoid]``: HIRO III holding the tool:
-  arm, hand, fingers, tool and its contact spheres; the connected fingers highlighted (orange),
+  arm, hand, fingers, tool and its contact spheres; the connected fingers highlighted (chartreuse),
   the unused ones greyed; fingertip force arrows (magenta) and the tool wrench at the tool origin
-  (force green, moment yellow); ``--ellipsoid``: the tool's translational manipulability
+  (force spring green, moment violet); ``--ellipsoid``: the tool's translational manipulability
   ellipsoid (cyan). The forces are the fingertip sensor readings after ``--settle`` seconds of
   passive simulation under gravity.
 * ``hiro view run.csv``: plays a ``hiro-log/1`` log back as a meshcat animation at ``--fps``

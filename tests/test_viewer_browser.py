@@ -1,0 +1,183 @@
+"""hiro view rendered by real meshcat in headless Chromium: the objects, from the page
+(``viewer.scene.traverse``), and the colours, from the screenshot. Skipped, with the reason, where
+Chromium/ChromeDriver are not installed (``make browser`` installs them as root)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hiro.viewer import Browser, colors, unavailable_reason
+from hiro.viewer.scene import count_bodies
+
+_REASON = unavailable_reason()
+pytestmark = [pytest.mark.browser, pytest.mark.skipif(_REASON is not None, reason=f"browser tests skipped: {_REASON}")]
+
+DATA = Path(__file__).parent / "data" / "viewer"
+F_DES = np.array([0.5, 0.0, 2.0, 0.0, 0.0, 0.05])  # tool wrench [N, N·m] in the hand base
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with Browser(size=(900, 700)) as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def asm():
+    from hiro.assembly import assemble
+
+    return assemble("knife", ["thumb", "index", "middle"])
+
+
+def _f_C(asm):
+    from hiro.kinematics import min_norm_forces
+
+    return min_norm_forces(asm.D_tool(), F_DES)
+
+
+def _bodies(objs, root="Scene/meshcat/hiro/"):
+    """meshcat body paths ``<skeleton>/<body>`` of the drawn shapes (``.../<body>/<k>``)."""
+    out = set()
+    for path, _, _ in objs:
+        if path.startswith(root):
+            rest = path[len(root):].split("/")
+            if rest[0] not in ("forces", "wrench", "ellipsoid") and len(rest) == 3:
+                out.add(f"{rest[0]}/{rest[1]}")
+    return out
+
+
+def _pixels(img, color):
+    return int(colors.hue_mask(img, color).sum())
+
+
+@pytest.fixture(scope="module")
+def knife_page(asm, browser, tmp_path_factory):
+    """The static export of `hiro view knife` with known forces, loaded from file:// ."""
+    from hiro.viewer import show_assembly
+
+    html = show_assembly(asm, f_C=_f_C(asm), html=tmp_path_factory.mktemp("v") / "knife.html")
+    browser.open(html)
+    objs = browser.wait_for(lambda o: any(p.endswith("wrench/moment/head") for p, _, _ in o))
+    return objs, browser.screenshot()
+
+
+def test_page_has_one_object_per_body_contact_sphere_and_force_arrow(asm, knife_page):
+    objs, _ = knife_page
+    bodies = _bodies(objs)
+    assert len(bodies) == count_bodies(asm.world)
+    assert {"knife/contact_1", "knife/contact_2", "knife/contact_3"} <= bodies
+    assert {"hiro3/arm_base", "hiro3/hand_base", "hiro3/ring_l3", "hiro3/thumb_seat"} <= bodies
+    arrows = sorted(p.split("/hiro/", 1)[1] for p, _, _ in objs if "/hiro/forces/" in p or "/hiro/wrench/" in p)
+    want = sorted(f"{a}/{part}" for a in ["forces/thumb_sensor", "forces/index_sensor", "forces/middle_sensor",
+                                          "wrench/force", "wrench/moment"] for part in ("shaft", "head"))
+    assert arrows == want
+    colour = {p.split("/hiro/", 1)[1]: c for p, c, _ in objs if "/hiro/" in p}
+    assert colour["forces/index_sensor/head"] == colors.FINGER_FORCE
+    assert colour["wrench/force/shaft"] == colors.TOOL_FORCE
+    assert colour["hiro3/index_l2/0"] == colors.CONNECTED
+    assert colour["hiro3/little_l2/0"] == colors.UNUSED
+
+
+def test_screenshot_shows_the_arrow_and_highlight_colours(knife_page):
+    _, img = knife_page
+    n = {k: _pixels(img, getattr(colors, k)) for k in ("CONNECTED", "FINGER_FORCE", "TOOL_FORCE", "TOOL_MOMENT")}
+    print("pixels per overlay colour:", n)
+    assert n["CONNECTED"] > 1000
+    assert n["FINGER_FORCE"] > 200
+    assert n["TOOL_FORCE"] > 200
+    assert n["TOOL_MOMENT"] > 200
+
+
+def test_without_overlays_those_colours_are_absent(asm, browser, tmp_path):
+    """The control: the same model with no finger connected and no arrow has (almost) no pixel of
+    the overlay colours, so the counts above come from the overlays, not from the model."""
+    from hiro.viewer import Inspection, draw_inspection
+    from hiro.viewer.publish import publish
+
+    centre = asm.tool_skel.getRootBodyNode().getWorldTransform().translation()
+    html = publish(lambda vis: draw_inspection(vis, asm.world, Inspection(centre=centre)),
+                   html=tmp_path / "plain.html")
+    browser.open(html)
+    objs = browser.wait_for(lambda o: len(_bodies(o)) == count_bodies(asm.world))
+    assert not any("/hiro/forces/" in p or "/hiro/wrench/" in p for p, _, _ in objs)
+    img = browser.screenshot()
+    n = {k: _pixels(img, getattr(colors, k)) for k in ("CONNECTED", "FINGER_FORCE", "TOOL_FORCE", "TOOL_MOMENT")}
+    print("pixels per overlay colour, no overlays:", n)
+    assert max(n.values()) < 30
+
+
+def test_live_server_page_receives_the_scene(asm, browser):
+    """Serving (not the export): the browser at the printed URL gets every object over the
+    websocket; the server is gone after close()."""
+    import io
+
+    from hiro.viewer import show_assembly
+
+    out = io.StringIO()
+    server = show_assembly(asm, f_C=_f_C(asm), block=False, out=out)
+    try:
+        assert server.url in out.getvalue()
+        browser.open(server.url)
+        objs = browser.wait_for(lambda o: len(_bodies(o)) == count_bodies(asm.world)
+                                and any(p.endswith("wrench/force/head") for p, _, _ in o))
+        assert {"knife/contact_1", "knife/contact_2", "knife/contact_3"} <= _bodies(objs)
+    finally:
+        server.close()
+    assert not server.alive
+
+
+def test_any_tool_urdf_shows_without_viewer_code(browser, tmp_path):
+    """A tool the viewer has never seen (box, cylinder, sphere and STL mesh links) next to HIRO:
+    every body of both skeletons is on the page."""
+    import dartpy as dart
+
+    from hiro.model import load_skeleton
+    from hiro.robot import hiro_urdf_path
+    from hiro.viewer import Inspection, draw_inspection
+    from hiro.viewer.publish import publish
+
+    world = dart.simulation.World()
+    world.addSkeleton(load_skeleton(hiro_urdf_path(), name="hiro3"))
+    world.addSkeleton(load_skeleton(DATA / "probe_tool.urdf", floating=True))
+    html = publish(lambda vis: draw_inspection(vis, world, Inspection(connected={"thumb": "contact_1"})),
+                   html=tmp_path / "probe.html")
+    browser.open(html)
+    objs = browser.wait_for(lambda o: len(_bodies(o)) >= count_bodies(world))
+    bodies = _bodies(objs)
+    assert len(bodies) == count_bodies(world)
+    assert {f"probe/{b}" for b in ("probe", "shaft", "tip", "contact_1", "contact_2", "contact_3")} <= bodies
+
+
+_SEEK = """
+const want = arguments[0]; let found = null;
+viewer.scene.traverse(o => { const n = []; for (let p = o; p; p = p.parent) { if (p.name) n.unshift(p.name); }
+  if (n.join('/') === want) found = o; });
+viewer.animator.seek(arguments[1]);
+return found ? [found.position.x, found.position.y, found.position.z] : null;
+"""
+
+
+def test_playback_of_a_passive_simulation_log_animates_in_the_page(browser, tmp_path):
+    """`hiro view LOG --html`: the page holds one animation action per animated node, as long as
+    the log; seeking moves the tool where the Python side put it at that frame."""
+    from hiro.analyses.bench_view import passive_log
+    from hiro.viewer import show_log
+
+    csv = passive_log(tmp_path / "passive.csv", 1.0)
+    html = show_log(csv, html=tmp_path / "passive.html", fps=30.0)
+    pb = show_log.last
+    browser.open(html)
+    objs = browser.wait_for(lambda o: len(_bodies(o)) == len(pb.scene.bodies))
+    assert sum(1 for p, _, _ in objs if "/hiro/forces/" in p) == 2 * 5
+    n_actions, duration = browser.run("return [viewer.animator.actions.length, viewer.animator.duration]")
+    assert n_actions == len(pb.animation.clips)
+    assert duration == pytest.approx(1.0, abs=1e-6)
+    track = [c for p, c in pb.animation.clips.items() if p.lower().endswith("/hiro/knife/knife")][0]
+    values = track.tracks["position"].values
+    for frame in (0, 15, 30):
+        got = browser.run(_SEEK, "Scene/meshcat/hiro/knife/knife", frame / 30.0)
+        np.testing.assert_allclose(got, values[frame], atol=1e-5)
+    assert np.linalg.norm(np.subtract(values[30], values[0])) > 0.01
