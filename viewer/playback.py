@@ -65,8 +65,10 @@ def read_sidecar(csv_path: str | Path) -> dict:
 
 def model_for(spec: str | None, *, fingers=None, log_path: str | Path | None = None) -> Model:
     """The model a log names (sidecar ``model`` or ``--model``): ``hiro3``, ``hiro3+<tool>``
-    (a built-in tool name or a tool URDF path; ``fingers`` from the sidecar), or a path to any
-    URDF (relative to the log), loaded alone with a fixed base. Default ``hiro3``."""
+    (a built-in tool name or a tool URDF path; ``fingers`` from the sidecar), another built-in
+    set-up of the diagnosis engine (:func:`hiro.analyses.replay.resolve_model`, e.g.
+    ``bam-xl330``), or a path to any URDF (relative to the log), loaded alone with a fixed base.
+    Default ``hiro3``."""
     import dartpy as dart
 
     from hiro.assembly import assemble
@@ -85,7 +87,15 @@ def model_for(spec: str | None, *, fingers=None, log_path: str | Path | None = N
     if not p.is_absolute():
         p = base / p
     if p.suffix != ".urdf":
-        raise HiroInputError(f"model {spec!r}: give hiro3, hiro3+<tool> or a path to a .urdf")
+        try:  # the diagnosis engine's other built-in set-ups (e.g. bam-xl330)
+            from types import SimpleNamespace
+
+            from hiro.analyses.replay import resolve_model
+        except ImportError:
+            resolve_model = None
+        if resolve_model is None:
+            raise HiroInputError(f"model {spec!r}: give hiro3, hiro3+<tool> or a path to a .urdf")
+        p = resolve_model(SimpleNamespace(sidecar={"model": spec}, path=log_path), None).urdf
     world = dart.simulation.World()
     world.addSkeleton(load_skeleton(p))
     return Model(world, str(spec))

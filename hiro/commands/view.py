@@ -28,16 +28,20 @@ def is_log(target: str) -> bool:
 
 
 def choose_fingers(tool: str, fingers: str):
-    """``--fingers`` as :func:`hiro.assembly.assemble` takes it. ``auto``: the connection
-    analysis's choice (``hiro.analyses.connect.choose_fingers(tool)``) when it exists, else the
-    assembly's default (thumb, index, middle on contact_1..3)."""
+    """``--fingers`` as :func:`hiro.assembly.assemble` takes it. ``auto``: the set that the
+    connection analysis chooses (:func:`hiro.analyses.connect.analyse`, as ``hiro connect``);
+    when it accepts none, a note on stderr and the assembly's default (thumb, index, middle on
+    contact_1..3), so the tool can still be looked at."""
     if fingers != "auto":
         return fingers
-    try:
-        from hiro.analyses.connect import choose_fingers as pick
-    except ImportError:
+    from hiro.analyses.connect import analyse
+
+    res = analyse(tool)
+    if res.chosen is None:
+        print("hiro view: the connection analysis accepts no finger set for this tool "
+              "(see `hiro connect`); showing thumb, index, middle", file=sys.stderr)
         return None
-    return pick(tool)
+    return dict(res.chosen.assignment)
 
 
 def view_tool(args: argparse.Namespace) -> int:
