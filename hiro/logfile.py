@@ -300,21 +300,34 @@ def read_log(path: str | Path, model: Any = None, *, sensors: Iterable[str] | No
                 r = int(np.argmax(big)) + 1
                 raise LogFormatError(f"{_where(path, c, r)}: {col[c][r - 1]:.6g} cannot be physical "
                                      f"(|value| > {lim:g} {unit})")
-    mjoints, mbodies, limits = _model_names(model)
-    allowed_sensors = set(mbodies or ()) | set(sensors or ())
     log = Log(t=t.copy(), path=path, sidecar=_read_sidecar(path))
     for c, (kind, name, axis) in spec.items():
         if kind in _JOINT_KINDS:
-            if mjoints is not None and name not in mjoints:
-                raise _err(path, f"column {c}: unknown joint {name!r} (the model has no such joint)")
             getattr(log, kind)[name] = col[c].copy()
         elif kind in _SENSOR_KINDS:
-            if mbodies is not None and name not in allowed_sensors:
-                raise _err(path, f"column {c}: unknown sensor {name!r} (the model has no link of that name)")
             arr = getattr(log, kind).setdefault(name, np.full((len(t), 3), np.nan))
             arr[:, axis] = col[c]
         elif kind == "extra":
             log.extra[name] = col[c].copy()
+    if model is not None:
+        check_against_model(log, model, sensors=sensors)
+    return log
+
+
+def check_against_model(log: Log, model: Any, *, sensors: Iterable[str] | None = None) -> None:
+    """Raise :class:`LogFormatError` when a joint or sensor of ``log`` is not in ``model`` (a DART
+    skeleton or a collection of joint names) or a position lies far outside its joint limits."""
+    path = log.path
+    mjoints, mbodies, limits = _model_names(model)
+    allowed_sensors = set(mbodies or ()) | set(sensors or ())
+    for kind in _JOINT_KINDS:
+        for name in getattr(log, kind):
+            if mjoints is not None and name not in mjoints:
+                raise _err(path, f"column {kind}:{name}: unknown joint {name!r} (the model has no such joint)")
+    for kind in _SENSOR_KINDS:
+        for name in getattr(log, kind):
+            if mbodies is not None and name not in allowed_sensors:
+                raise _err(path, f"column {kind}:{name}:x: unknown sensor {name!r} (the model has no link of that name)")
     for name, (lo, hi) in limits.items():
         if name in log.q:
             q = log.q[name]
@@ -323,7 +336,6 @@ def read_log(path: str | Path, model: Any = None, *, sensors: Iterable[str] | No
                 r = int(np.argmax(out)) + 1
                 raise LogFormatError(f"{_where(path, 'q:' + name, r)}: {q[r - 1]:.6g} is outside the joint "
                                      f"range [{lo:.4g}, {hi:.4g}] by more than {LIMIT_MARGIN} (cannot be physical)")
-    return log
 
 
 def _fmt_table(cols: list[np.ndarray]) -> str:

@@ -12,14 +12,17 @@ with ``K`` frequencies per joint drawn in ``[f_min, f_max]`` [Hz] (distinct acro
 joints are not collinear in the regression), random phases and amplitudes that keep the reference
 inside the joint limits.
 
-Control: DART's implicit joint spring/damper with a moving rest position (explicit PD on the light
-finger links diverges, see ``shared/notes/dart.md``) plus an explicit feed-forward
-``τ_ff = g(q) + c_ctrl q̇_ref`` (gravity at the current state, damping of the reference velocity).
-The torque that acts in the step ``k → k+1`` is exactly (checked against DART)::
+Control: an explicit joint-space PD with gravity feed-forward, applied as joint forces::
 
-    τ_k = −k_ctrl (q_{k+1} − q_ref,k) − c_ctrl q̇_{k+1} + τ_ff,k          [N·m], shape (n_dof,)
+    τ_k = K (q_ref,k − q_k) + C (q̇_ref,k − q̇_k) + g(q_k)            [N·m], shape (n_dof,)
 
-so that ``M(q_k)(q̇_{k+1} − q̇_k)/Δt + h(q_k, q̇_k) + D q̇_{k+1} = τ_k`` (``D`` the URDF damping).
+with per-joint gains scaled by the joint's own inertia ``I_j = M_jj(q_0)`` (rotor included), so
+that every joint has the same bandwidth: ``K_j = I_j ω²``, ``C_j = 2 ζ I_j ω``, ω = 2π·4 Hz,
+ζ = 0.7. This keeps ``C_j Δt / I_j ≈ 0.035`` and ``ω Δt ≈ 0.025`` far inside the stability
+limits of the explicit step (uniform high gains diverge on the light wrist and finger joints, see
+``shared/notes/dart.md``). Because the torque is explicit, it is exactly what acts: constraint
+forces (joint friction, joint limits, the tool's loop closures) are not mixed into it, and
+``M(q_k)(q̇_{k+1} − q̇_k)/Δt + h(q_k, q̇_k) + D q̇_{k+1} = τ_k + J_cᵀ λ`` (``D`` the URDF damping).
 Row ``k`` of the log holds ``t_k, q_k, q̇_k`` and ``τ = ½(τ_{k−1} + τ_k)``, the torque centred on
 ``t_k`` (consistent with central differences of ``q̇``). ``qd`` is ``q_ref``. The fingertip sensors
 log :meth:`hiro.assembly.Assembly.sensor_forces` [N, sensor frame].
@@ -42,8 +45,8 @@ from hiro.errors import HiroInputError
 from hiro.logfile import Log
 from hiro.robot import ARM_JOINTS, FINGERS
 
-#: Joint-space controller gains per joint group: stiffness [N·m/rad], damping [N·m·s/rad].
-GAINS = {"arm": (300.0, 10.0), "finger": (3.0, 0.04)}
+#: Closed-loop bandwidth [rad/s] and damping ratio of the joint-space controller.
+OMEGA, ZETA = 2 * math.pi * 4.0, 0.7
 #: Multi-sine band [Hz] and number of sines per joint.
 F_MIN, F_MAX, N_SINES = 0.15, 1.6, 4
 T_RAMP = 1.0
@@ -125,16 +128,11 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
         want = 0.25 if is_arm[i] else (0.04 if finger in held else 0.35)
         amp[i] = max(0.0, min(want, room))
     freqs, phases, w = multisine(rng, n)
-    k_c = np.where(is_arm, GAINS["arm"][0], GAINS["finger"][0])
-    c_c = np.where(is_arm, GAINS["arm"][1], GAINS["finger"][1])
+    inertia = np.diag(np.asarray(sk.getMassMatrix())).copy()
+    k_c = inertia * OMEGA ** 2
+    c_c = 2 * ZETA * inertia * OMEGA
     if plant is not None and plant.modify is not None:
         plant.modify(sk)
-    c_urdf = np.array([sk.getDof(i).getDampingCoefficient() for i in range(n)])
-    for i in range(n):
-        d = sk.getDof(i)
-        d.setSpringStiffness(float(k_c[i]))
-        d.setRestPosition(float(q0[i]))
-        d.setDampingCoefficient(float(c_urdf[i] + c_c[i]))
     steps = int(round(duration / dt))
     sensors = [f"{f}_sensor" for f in FINGERS]
     T = np.arange(steps + 1) * dt
@@ -147,14 +145,11 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
     for k in range(steps):
         qr, dqr = reference(T[k], q0, amp, freqs, phases, w)
         QD[k] = qr
-        for i in range(n):
-            sk.getDof(i).setRestPosition(float(qr[i]))
-        ff = np.asarray(sk.getGravityForces()) + c_c * dqr
+        TAU[k] = k_c * (qr - Q[k]) + c_c * (dqr - V[k]) + np.asarray(sk.getGravityForces())
         extra = np.zeros(n) if plant is None or plant.extra_torque is None else plant.extra_torque(Q[k], V[k])
-        sk.setForces(ff + extra)
+        sk.setForces(TAU[k] + extra)
         world.step()
         Q[k + 1], V[k + 1] = sk.getPositions(), sk.getVelocities()
-        TAU[k] = -k_c * (Q[k + 1] - qr) - (c_c * V[k + 1]) + ff
         sf = asm.sensor_forces()
         F[k + 1] = [sf[s] for s in sensors]
         if k % every == 0:
@@ -172,8 +167,8 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
         "gravity": [0.0, 0.0, -9.81],
         "source": f"hiro simulate excitation --seed {seed} --duration {duration:g}" + (f" --tool {tool}" if tool else ""),
         "excitation": {"seed": seed, "dt": dt, "band_hz": [F_MIN, F_MAX], "sines_per_joint": N_SINES,
-                       "gains": GAINS, "amplitude_rad": dict(zip(names, amp.round(6).tolist()))},
-        "notes": "simulated: tau is the joint-space controller torque centred on t (see hiro.simulate)",
+                       "bandwidth_hz": OMEGA / (2 * math.pi), "damping_ratio": ZETA, "amplitude_rad": dict(zip(names, amp.round(6).tolist()))},
+        "notes": "simulated: tau is the explicit joint-space controller torque, centred on t (see hiro.simulate)",
     }
     if tool is not None:
         side["fingers"] = dict(asm.assignment)

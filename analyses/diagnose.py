@@ -1,0 +1,425 @@
+"""``hiro diagnose``: what the simulation gets wrong, the cause, the extended model, the gain.
+
+Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchmark call):
+
+1. **Load** the log (validated against the model, :mod:`hiro.logfile`) and the model
+   (:func:`analyses.replay.resolve_model`).
+2. **Replay** the nominal model (:mod:`analyses.replay`): inverse-dynamics residual
+   ``r = τ_meas − τ_ID`` (n, n_dof) [N·m] on the fit and held-out rows, forward simulation error
+   [rad], model-implied sensor forces [N].
+3. **Noise and screening.** Per joint a noise scale ``σ_j`` from first differences of the fit
+   residual (``σ = 1.4826 MAD(Δr) / √2``, robust to the few jumps of friction); a joint is
+   *screened* (gets the expensive candidates) when its residual RMS exceeds
+   :data:`SCREEN_RATIO` σ_j; a sensor when one of its own joints is screened.
+4. **Name the cause.** Greedy forward selection over the candidates of :mod:`analyses.effects`.
+   A candidate ``r[:, cols] ≈ Φ θ`` is fitted by weighted least squares (weights ``1/σ_j``) on the
+   fit rows, on the residual left by the causes already chosen. Its score is the BIC change of the
+   per-joint Gaussian likelihood on the fit rows::
+
+       ΔBIC = Σ_{j ∈ cols} n_fit ln(RSS_j,new / RSS_j,old) + k ln n_fit
+
+   It is eligible when ``ΔBIC < −BIC_MARGIN``, the same likelihood change on the **held-out** rows
+   is below ``−BIC_MARGIN`` too, the held-out weighted RMS of its joints drops by at least
+   :data:`MIN_REDUCTION`, and its parameters are physically plausible. The eligible candidate with
+   the lowest ΔBIC is taken; all chosen causes are then re-fitted jointly; at most one effect of
+   each family (friction law, torque offset/spring, position sensor) per place, a better member
+   of the family replaces a worse, and a simpler member wins when its held-out RMS is within
+   :data:`SIMPLER_TOLERANCE` (3 %) of the best one's (parsimony). The loop stops when nothing is eligible: "no significant
+   effect" is a valid answer. A final backward pass drops a cause whose removal does not worsen
+   the fit BIC.
+5. **Extend the model**: each cause is applied to a fresh DART skeleton (damping, Coulomb friction,
+   armature, link inertia, extra torque terms, position/force/timing sensor models) and the log is
+   replayed again (inverse dynamics and forward simulation).
+6. **Gain**: held-out RMS before/after. The headline signal is the forward-simulated position
+   [rad] when every analysed torque is zero (a passive free swing), else the joint torque [N·m] on
+   the joints the causes touch (all joints when there is no cause).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hiro.analyses.effects import BY_NAME, LIBRARY, Candidate, Context
+from hiro.analyses.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms
+from hiro.logfile import Log, check_against_model, read_log
+
+FORMAT = "hiro-diagnosis/1"
+BIC_MARGIN = 10.0
+MIN_REDUCTION = 0.05
+SCREEN_RATIO = 1.25
+MAX_CAUSES = 4
+SIMPLER_TOLERANCE = 0.03
+FAMILIES = {
+    "friction": {"coulomb_friction", "stribeck_friction", "position_dependent_friction", "friction_asymmetry",
+                 "load_dependent_friction"},
+    "offset": {"torque_offset", "position_dependent_torque"},
+    "qsensor": {"encoder_offset", "backlash", "transmission_compliance"},
+}
+
+
+def _family(effect: str) -> str:
+    for fam, members in FAMILIES.items():
+        if effect in members:
+            return fam
+    return effect
+
+
+@dataclass
+class Cause:
+    """A named cause: the JSON fields plus what the fit needs (``cand``, ``theta``)."""
+
+    effect: str
+    where: str
+    params: dict
+    evidence: dict
+    gain: dict = field(default_factory=dict)
+    cand: Candidate | None = None
+    theta: np.ndarray | None = None
+
+    def to_json(self) -> dict:
+        return {"effect": self.effect, "where": self.where, "params": self.params, "evidence": self.evidence,
+                "gain": self.gain}
+
+
+@dataclass
+class Diagnosis:
+    """The result of :func:`diagnose` (``to_json()`` is the ``hiro-diagnosis/1`` document)."""
+
+    log: str
+    model: str
+    joints: list[str]
+    nominal: dict
+    causes: list[Cause]
+    extended: dict
+    gain: dict
+    info: dict
+    series: dict = field(default_factory=dict)  # arrays for the plots (not in the JSON)
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "log": self.log, "model": self.model, "nominal": self.nominal,
+                "causes": [c.to_json() for c in self.causes], "extended": self.extended, "gain": self.gain,
+                "info": self.info}
+
+    def names(self) -> set[tuple[str, str]]:
+        return {(c.effect, c.where) for c in self.causes}
+
+
+def noise_scale(r: np.ndarray) -> np.ndarray:
+    """Robust per-column noise scale of a residual (n, m): 1.4826 MAD(Δr)/√2 (floored)."""
+    d = np.diff(r, axis=0)
+    mad = np.median(np.abs(d - np.median(d, axis=0)), axis=0)
+    s = 1.4826 * mad / math.sqrt(2)
+    floor = 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0))
+    return np.maximum(s, floor)
+
+
+class _Fitter:
+    """Weighted least squares of candidates on a residual split into fit (first ``nf`` rows) and held-out."""
+
+    def __init__(self, r: np.ndarray, nf: int, sigma: np.ndarray):
+        self.r0 = r
+        self.nf = nf
+        self.sigma = sigma
+
+    def solve(self, cands: list[Candidate], r: np.ndarray | None = None) -> list[np.ndarray]:
+        """Joint weighted LS of ``cands`` on the fit rows of ``r`` (default the nominal residual)."""
+        r = self.r0 if r is None else r
+        nf, ncol = self.nf, r.shape[1]
+        sizes = [c.phi.shape[2] for c in cands]
+        X = np.zeros((nf, ncol, sum(sizes)))
+        o = 0
+        for c, k in zip(cands, sizes):
+            X[:, c.cols, o:o + k] += c.phi[:nf]
+            o += k
+        w = 1.0 / self.sigma
+        Xw = (X * w[None, :, None]).reshape(nf * ncol, -1)
+        yw = (r[:nf] * w[None, :]).reshape(-1)
+        used = np.flatnonzero(np.abs(Xw).sum(axis=0) > 0)
+        theta = np.zeros(Xw.shape[1])
+        if len(used):
+            scale = np.sqrt(np.mean(Xw[:, used] ** 2, axis=0))
+            sol = np.linalg.lstsq(Xw[:, used] / scale, yw, rcond=None)[0]
+            theta[used] = sol / scale
+        out, o = [], 0
+        for k in sizes:
+            out.append(theta[o:o + k]); o += k
+        return out
+
+    @staticmethod
+    def contribution(c: Candidate, theta: np.ndarray, n_dof: int) -> np.ndarray:
+        out = np.zeros((c.phi.shape[0], n_dof))
+        out[:, c.cols] = c.phi @ theta
+        return out
+
+
+def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigma: np.ndarray, k: int) -> dict:
+    fo, fn_ = r_old[:nf][:, cols], r_new[:nf][:, cols]
+    ho, hn = r_old[nf:][:, cols], r_new[nf:][:, cols]
+    tiny = 1e-300
+    rss = lambda x: np.sum(x * x, axis=0) + tiny  # noqa: E731
+    d_fit = float(np.sum(nf * np.log(rss(fn_) / rss(fo))))
+    nh = len(ho)
+    d_ho = float(np.sum(nh * np.log(rss(hn) / rss(ho))))
+    w = 1.0 / sigma[cols] ** 2
+    red = 1.0 - math.sqrt(float(np.sum(rss(hn) * w) / np.sum(rss(ho) * w)))
+    return {"delta_bic": d_fit + k * math.log(nf), "heldout_delta_loglik": d_ho, "heldout_reduction": red}
+
+
+def _eligible(st: dict, k: int, nh: int) -> bool:
+    return (st["delta_bic"] < -BIC_MARGIN and st["heldout_delta_loglik"] < -BIC_MARGIN
+            and st["heldout_reduction"] >= MIN_REDUCTION)
+
+
+def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
+                  *, max_causes: int = MAX_CAUSES, verbose: bool = False) -> list[Cause]:
+    """Greedy forward selection with joint refits and a final backward pass (module docstring)."""
+    fitter = _Fitter(r, nf, sigma)
+    n_dof = r.shape[1]
+    chosen: list[Cause] = []
+
+    def residual_without(skip: int | None) -> np.ndarray:
+        keep = [c for i, c in enumerate(chosen) if i != skip]
+        if not keep:
+            return r
+        thetas = fitter.solve([c.cand for c in keep])
+        out = r.copy()
+        for c, th in zip(keep, thetas):
+            out -= fitter.contribution(c.cand, th, n_dof)
+        return out
+
+    def refit() -> np.ndarray:
+        if not chosen:
+            return r
+        thetas = fitter.solve([c.cand for c in chosen])
+        out = r.copy()
+        for c, th in zip(chosen, thetas):
+            c.theta = th
+            out -= fitter.contribution(c.cand, th, n_dof)
+        return out
+
+    cur = r
+    for _ in range(max_causes):
+        best = None
+        eligible = []
+        for cand in cands:
+            if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
+                continue
+            fam = _family(cand.effect)
+            rival = next((i for i, c in enumerate(chosen) if c.where == cand.where and _family(c.effect) == fam
+                          and fam in FAMILIES), None)
+            base = cur if rival is None else residual_without(rival)
+            k_extra = cand.n_params - (chosen[rival].cand.n_params if rival is not None else 0)
+            theta = fitter.solve([cand], base)[0]
+            etype = BY_NAME[cand.effect]
+            params = etype.params(theta, cand.hyper, ctx, cand.where)
+            if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
+                continue
+            if not etype.plausible(params, ctx, cand.where):
+                continue
+            new = base - fitter.contribution(cand, theta, n_dof)
+            ref = cur if rival is not None else base
+            st = _stats(ref, new, cand.cols, nf, sigma, k_extra)
+            if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
+                continue
+            if not _eligible(st, k_extra, len(r) - nf):
+                continue
+            eligible.append((st, cand, theta, params, rival))
+            if best is None or st["delta_bic"] < best[0]["delta_bic"]:
+                best = eligible[-1]
+        if best is None:
+            break
+        # parsimony: a simpler member of the same family at the same place wins when its held-out
+        # error is within SIMPLER_TOLERANCE of the best one's
+        fam = _family(best[1].effect)
+        for e in eligible:
+            if (e[1].where == best[1].where and _family(e[1].effect) == fam and e[1].n_params < best[1].n_params
+                    and (1 - e[0]["heldout_reduction"]) <= (1 + SIMPLER_TOLERANCE) * (1 - best[0]["heldout_reduction"])):
+                if e[1].n_params < best[1].n_params:
+                    best = e
+        st, cand, theta, params, rival = best
+        cause = Cause(cand.effect, cand.where, params, {k: float(v) for k, v in st.items()}, cand=cand, theta=theta)
+        if rival is not None:
+            chosen[rival] = cause
+        else:
+            chosen.append(cause)
+        if verbose:
+            progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
+                     f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
+        cur = refit()
+    # backward pass: drop causes that the others make redundant
+    changed = True
+    while changed and len(chosen) > 1:
+        changed = False
+        for i, c in enumerate(chosen):
+            without = residual_without(i)
+            st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
+            if not _eligible(st, c.cand.n_params, len(r) - nf):
+                chosen.pop(i)
+                cur = refit()
+                changed = True
+                break
+    # final parameters from the joint refit, evidence of each cause given the others
+    cur = refit()
+    for i, c in enumerate(chosen):
+        c.params = BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where)
+        without = residual_without(i)
+        st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
+        c.evidence.update({k: float(v) for k, v in st.items()})
+        contrib = fitter.contribution(c.cand, c.theta, n_dof)[:nf][:, c.cand.cols]
+        c.evidence["snr"] = float(rms(contrib) / rms(sigma[c.cand.cols]))
+    return chosen
+
+
+def _structure(d: Data, r: np.ndarray, j: int) -> dict:
+    """Correlation of residual column ``j`` with candidate explanatory signals, and its main frequency."""
+    from hiro.analyses.effects import smooth_sign
+
+    x = r[:, j]
+    out = {}
+    sig = {"sign(dq)": smooth_sign(d.dq[:, j]), "dq": d.dq[:, j], "q": d.q[:, j], "ddq": d.ddq[:, j],
+           "tau": d.tau[:, j], "t": d.t}
+    for name, s in sig.items():
+        if np.std(s) > 0 and np.std(x) > 0:
+            out[name] = float(np.corrcoef(x, s)[0, 1])
+    return out
+
+
+def _main_frequency(t: np.ndarray, x: np.ndarray) -> float:
+    if len(x) < 16:
+        return float("nan")
+    dt = float(np.median(np.diff(t)))
+    spec = np.abs(np.fft.rfft(x - x.mean()))
+    f = np.fft.rfftfreq(len(x), dt)
+    return float(f[1:][np.argmax(spec[1:])]) if len(f) > 1 else float("nan")
+
+
+def _signal_rms(replay: Replay, rows: Data, nf: int, r: np.ndarray, fwd: tuple, fwd_all: tuple | None,
+                sres: dict) -> dict:
+    out: dict[str, Any] = {"tau": {}, "q_forward": {}, "force": {}}
+    for i, j in enumerate(replay.joints):
+        out["tau"][j] = {"fit": float(rms(r[:nf, i])), "heldout": float(rms(r[nf:, i])), "unit": "N m"}
+    t, e = fwd
+    for i, j in enumerate(replay.joints):
+        out["q_forward"][j] = {"heldout": float(rms(e[:, i])) if len(e) else None, "unit": "rad"}
+        if fwd_all is not None and len(fwd_all[1]):
+            out["q_forward"][j]["all"] = float(rms(fwd_all[1][:, i]))
+    for s, v in sres.items():
+        out["force"][s] = {"fit": float(rms(v[:nf])), "heldout": float(rms(v[nf:])), "unit": "N"}
+    return out
+
+
+def diagnose(log: str | Path | Log, model: str | Path | None = None, *, progress_on: bool = False,
+             max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES, keep_series: bool = True) -> Diagnosis:
+    """Diagnose one log (see the module docstring). Raises :class:`hiro.errors.HiroInputError` on bad input."""
+    t0 = time.perf_counter()
+    if not isinstance(log, Log):
+        progress(f"reading {log}", progress_on)
+        log = read_log(log)
+    setup = resolve_model(log, model)
+    nominal = Replay(setup, [s for s in log.sensors if s in log.f])
+    check_against_model(log, nominal.skel)
+    progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
+    data = prepare(log, nominal.joints, max_rows=max_rows)
+    rows_idx = np.concatenate([data.fit, data.held])
+    rows = data.take(rows_idx)
+    nf = len(data.fit)
+    progress(f"inverse dynamics on {len(rows_idx)} rows ({nf} fit, {len(rows_idx) - nf} held out)", progress_on)
+    tau_id = nominal.inverse_dynamics(rows.q, rows.dq, rows.ddq, rows.F)
+    r = rows.tau - tau_id
+    sigma = noise_scale(r[:nf])
+    ratio = rms(r[:nf], axis=0) / sigma
+    n_dof = len(nominal.joints)
+    screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
+    own = _own_joints(nominal)
+    screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
+    ctx = Context(nominal, rows, tau_id, screen, screen_s)
+    progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
+    cands: list[Candidate] = []
+    for etype in LIBRARY:
+        for c in etype.candidates(ctx):
+            if etype.scope == "joint" and not etype.expensive and c.cols[0] not in screen:
+                continue
+            if len(c.cols):
+                cands.append(c)
+    progress(f"{len(cands)} candidates; selecting", progress_on)
+    causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
+    # ---- extended model and replays
+    extended = Replay(setup, nominal.sensors)
+    for c in causes:
+        BY_NAME[c.effect].apply(extended, c.where, c.params, rows)
+    progress("replaying the nominal and the extended model", progress_on)
+    r_ext = extended.residual(rows)
+    f_nom = nominal.forward(data, "held")
+    f_ext = extended.forward(data, "held")
+    f_all = nominal.forward(data, "all") if data.passive else None
+    s_nom = nominal.sensor_residual(rows, r)
+    s_ext = extended.sensor_residual(rows, r_ext)
+    nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
+    ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
+    for i, j in enumerate(nominal.joints):
+        nom["tau"][j]["noise"] = float(sigma[i])
+        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i)
+        nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
+    # per-cause gain on its joints (held-out, tau) and headline gain
+    for c in causes:
+        cols = c.cand.cols
+        b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
+        c.gain = {"signal": "tau", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
+                  "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
+    if data.passive and len(f_nom[1]):
+        b, a = float(rms(f_nom[1])), float(rms(f_ext[1]))
+        gain = {"signal": "q_forward", "unit": "rad", "joints": list(nominal.joints)}
+    else:
+        cols = sorted({int(i) for c in causes for i in c.cand.cols}) or list(range(n_dof))
+        b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
+        gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols]}
+    gain.update({"heldout_rms_before": b, "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0})
+    info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf), "t_split": data.t_split,
+            "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
+            "candidates": len(cands), "seconds": time.perf_counter() - t0,
+            "filter": f"Savitzky-Golay cubic, {0.05:g} s window",
+            "criteria": {"bic_margin": BIC_MARGIN, "min_heldout_reduction": MIN_REDUCTION}}
+    series = {}
+    if keep_series:
+        series = {"t": rows.t, "nf": nf, "r": r, "r_ext": r_ext, "dq": rows.dq, "q": rows.q, "sigma": sigma,
+                  "f_nom": f_nom, "f_ext": f_ext, "f_all": f_all, "s_nom": s_nom, "s_ext": s_ext,
+                  "full_t": data.full_t, "full_q": data.full_q, "passive": data.passive}
+        if data.passive:
+            series["sim_nom"] = _forward_traj(nominal, data)
+            series["sim_ext"] = _forward_traj(extended, data)
+    diag = Diagnosis(str(log.path), setup.name, list(nominal.joints), nom, causes,
+                     {"model": _extended_summary(causes), **ext}, gain, info, series)
+    info["seconds"] = time.perf_counter() - t0
+    return diag
+
+
+def _forward_traj(replay: Replay, data: Data):
+    t, e = replay.forward(data, "held")
+    return t, e
+
+
+def _extended_summary(causes: list[Cause]) -> list[dict]:
+    how = {"coulomb_friction": "DART joint Coulomb friction", "viscous_friction": "DART joint damping",
+           "armature": "rotor inertia body (hiro.model.set_armature)", "mass_error": "link mass and inertia scaled",
+           "encoder_offset": "position sensor offset", "backlash": "position sensor backlash",
+           "transmission_compliance": "position sensor compliance", "time_delay": "torque applied late",
+           "sensor_bias": "force sensor bias", "sensor_scale": "force sensor gain"}
+    return [{"effect": c.effect, "where": c.where, "applied_as": how.get(c.effect, "extra joint torque term"),
+             "params": c.params} for c in causes]
+
+
+def _own_joints(replay: Replay) -> dict[str, list[int]]:
+    from hiro.analyses.replay import _ancestor_dofs
+
+    anc = {s: set(_ancestor_dofs(replay.skel, replay.app[s][0])) for s in replay.sensors}
+    out = {}
+    for s in replay.sensors:
+        others = set().union(*[anc[o] for o in replay.sensors if o != s]) if len(replay.sensors) > 1 else set()
+        out[s] = sorted(anc[s] - others)
+    return out

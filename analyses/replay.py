@@ -1,0 +1,432 @@
+"""Replay of a log against a DART model: the data the diagnosis works on, inverse dynamics, forward
+simulation and model-implied sensor forces.
+
+**Setup.** :func:`resolve_model` turns the sidecar ``model`` key (or ``--model``) into a DART
+skeleton: built-in set-ups are ``hiro3`` and ``hiro3+<tool>`` (HIRO III; the tool is not simulated,
+its action enters through the measured fingertip forces) and ``bam-xl330`` (the one-joint servo
+pendulum of ``params/bam_xl330_pendulum.urdf``); anything else is a URDF path (relative to the log).
+A sensor ``<s>`` reads the force the robot applies on the environment, in the frame of link ``<s>``;
+it acts on the robot (as ``−F``) at the origin of its *application link*: ``<finger>_seat`` (the
+sphere centre) for HIRO's ``<finger>_sensor``, otherwise the sensor link itself.
+
+**Filtering (documented choice).** Positions are smoothed and differentiated with a Savitzky-Golay
+filter (cubic, window :data:`SG_WINDOW_S` = 0.05 s, at least 7 samples) on the uniform time grid of
+the log (an irregular log is first interpolated linearly onto its median step): ``q̂, q̇̂, q̈̂``.
+The ``dq`` column is not used for the dynamics (it is often a differently filtered or quantised
+estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter applied to ``τ``.
+
+**Rows.** Only rows where every joint torque is known (not empty) and that lie in the sidecar
+``segments`` (all rows when absent) are analysed; at most :data:`MAX_ROWS` rows per part, evenly
+strided. The rows are split into a *fit* part and a *held-out* part at the time where half of the
+motion ``∫ Σ_j |q̇_j| dt`` has passed (so a decaying free swing is split into two informative parts).
+
+**Inverse dynamics (replay a).** ``τ_ID = M(q) q̈ + h(q, q̇) + D q̇ + Σ_s J_sᵀ R_s F_s`` [N·m], shape
+(n_rows, n_dof), from ``skeleton.computeInverseDynamics`` with the measured sensor forces as
+external forces; the residual is ``r = τ_meas − τ_ID``.
+
+**Forward simulation (replay b).** From the measured state ``(q̂, q̇̂)`` at a window start, ``World.step``
+with the measured torques (zero-order hold; zero where the actuator is off) and measured sensor
+forces; windows are the whole part when every analysed torque is zero (a passive swing), else
+:data:`WINDOW_S` long (an actuated robot drifts open loop). Error ``q_sim − q̂`` [rad].
+
+**Sensor forces (replay c).** For each sensor, the joints on its own chain (ancestors of the sensor
+not shared with another sensor) give ``F_implied − F_meas = (J_ownᵀ R)⁺ r_own`` [N], the force
+that would make the torques consistent.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import dartpy as dart
+import numpy as np
+from scipy.signal import savgol_filter
+
+from hiro.errors import HiroInputError
+from hiro.logfile import Log
+
+SG_WINDOW_S = 0.05
+SG_ORDER = 3
+MAX_ROWS = 3000
+WINDOW_S = 0.25
+MAX_FORWARD_S = 8.0
+
+BUILTIN = {
+    "hiro3": "HIRO III alone (hiro/data/hiro3.urdf)",
+    "hiro3+<tool>": "HIRO III holding a tool; the tool acts through the measured fingertip forces",
+    "bam-xl330": "the BAM XL330 servo pendulum (params/bam_xl330_pendulum.urdf)",
+}
+
+
+def progress(msg: str, enabled: bool) -> None:
+    if enabled:
+        print(f"  {msg}", file=sys.stderr, flush=True)
+
+
+@dataclass
+class Setup:
+    """A model for replay: how to build the skeleton and where the sensors act."""
+
+    name: str
+    urdf: Path
+    application: dict[str, str] = field(default_factory=dict)  # sensor link -> application link
+
+    def skeleton(self):
+        from hiro.model import load_skeleton
+
+        return load_skeleton(self.urdf)
+
+
+def resolve_model(log: Log, override: str | Path | None = None) -> Setup:
+    """The set-up named by ``override`` (``--model``) or the sidecar ``model`` key (see module doc)."""
+    from hiro.params import params_dir
+    from hiro.robot import FINGERS, hiro_urdf_path
+
+    spec = override if override is not None else log.sidecar.get("model")
+    if spec is None:
+        raise HiroInputError(f"{log.path}: the sidecar names no model; pass --model URDF "
+                             f"(or a built-in set-up: {', '.join(BUILTIN)})")
+    spec = str(spec)
+    if spec == "hiro3" or spec.startswith("hiro3+"):
+        return Setup(spec, hiro_urdf_path(), {f"{f}_sensor": f"{f}_seat" for f in FINGERS})
+    if spec == "bam-xl330":
+        return Setup(spec, params_dir() / "bam_xl330_pendulum.urdf")
+    p = Path(spec)
+    if not p.is_absolute() and override is None and log.path is not None:
+        p = Path(log.path).parent / p
+    if not p.is_file():
+        raise HiroInputError(f"model {spec!r}: no such URDF and not a built-in set-up ({', '.join(BUILTIN)})")
+    return Setup(p.stem, p)
+
+
+def _sg(x: np.ndarray, dt: float, deriv: int) -> np.ndarray:
+    n = len(x)
+    w = max(7, int(round(SG_WINDOW_S / dt)) | 1)
+    if n < w:
+        w = n if n % 2 else n - 1
+    if w <= SG_ORDER:
+        raise HiroInputError(f"a run of only {n} analysable rows is too short to differentiate")
+    return savgol_filter(x, w, SG_ORDER, deriv=deriv, delta=dt, axis=0, mode="interp")
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Contiguous True runs [a, b) of a boolean mask."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
+
+
+@dataclass
+class Data:
+    """The analysed rows of a log, aligned with the model's DOF order.
+
+    Arrays have shape (n, n_dof) unless noted: ``t`` (n,), ``q, dq, ddq`` (filtered), ``tau``,
+    ``dtau`` (τ̇), ``F`` sensor -> (n, 3). ``fit`` / ``held`` are index arrays into the rows.
+    ``full_*``: the whole analysable time series at the log rate (for forward replay).
+    """
+
+    joints: list[str]
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+    tau: np.ndarray
+    dtau: np.ndarray
+    F: dict[str, np.ndarray]
+    fit: np.ndarray
+    held: np.ndarray
+    dt: float
+    passive: bool
+    full_t: np.ndarray
+    full_q: np.ndarray
+    full_dq: np.ndarray
+    full_tau: np.ndarray
+    full_F: dict[str, np.ndarray]
+    t_split: float
+
+    def take(self, idx: np.ndarray) -> "Data":
+        """A view of the rows ``idx`` (full series unchanged)."""
+        g = lambda a: a[idx]  # noqa: E731
+        return Data(self.joints, g(self.t), g(self.q), g(self.dq), g(self.ddq), g(self.tau), g(self.dtau),
+                    {s: g(v) for s, v in self.F.items()}, np.arange(0), np.arange(0), self.dt, self.passive,
+                    self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split)
+
+
+def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS) -> Data:
+    """Select, resample, filter and split the log (see the module docstring)."""
+    missing = [j for j in joints if j not in log.q]
+    if missing:
+        raise HiroInputError(f"{log.path}: column q:{missing[0]}: missing (the model has joint {missing[0]!r}; "
+                             f"the log must have every model joint)")
+    no_tau = [j for j in joints if j not in log.tau]
+    if no_tau:
+        raise HiroInputError(f"{log.path}: column tau:{no_tau[0]}: missing (inverse dynamics needs the torque "
+                             f"of every joint; write 0 where the actuator is off)")
+    t = np.asarray(log.t, float)
+    Q = np.column_stack([log.q[j] for j in joints])
+    TAU = np.column_stack([log.tau[j] for j in joints])
+    F = {s: np.asarray(v, float) for s, v in log.f.items()}
+    dts = np.diff(t)
+    dt = float(np.median(dts)) if len(dts) else 1.0
+    if len(dts) and (np.abs(dts - dt) > 0.01 * dt).any():
+        tg = np.arange(t[0], t[-1] + 0.5 * dt, dt)
+        Q = np.column_stack([np.interp(tg, t, Q[:, i]) for i in range(Q.shape[1])])
+        known = np.isfinite(TAU).all(axis=1)
+        TAU = np.column_stack([np.interp(tg, t, np.nan_to_num(TAU[:, i])) for i in range(TAU.shape[1])])
+        TAU[np.interp(tg, t, (~known).astype(float)) > 0] = np.nan
+        F = {s: np.column_stack([np.interp(tg, t, v[:, a]) for a in range(3)]) for s, v in F.items()}
+        t = tg
+    mask = np.isfinite(TAU).all(axis=1)
+    for v in F.values():
+        mask &= np.isfinite(v).all(axis=1)
+    segs = log.sidecar.get("segments")
+    if segs:
+        inseg = np.zeros(len(t), bool)
+        for s in segs:
+            inseg |= (t >= float(s.get("t0", -np.inf))) & (t <= float(s.get("t1", np.inf)))
+        mask &= inseg
+    runs = [(a, b) for a, b in _runs(mask) if b - a >= 9]
+    if not runs:
+        raise HiroInputError(f"{log.path}: no run of rows with every torque known (and inside the sidecar segments)")
+    idx = np.concatenate([np.arange(a, b) for a, b in runs])
+    q = np.empty((len(idx), len(joints))); dq = np.empty_like(q); ddq = np.empty_like(q); dtau = np.empty_like(q)
+    pos = 0
+    for a, b in runs:
+        sl = slice(pos, pos + b - a)
+        q[sl] = _sg(Q[a:b], dt, 0); dq[sl] = _sg(Q[a:b], dt, 1); ddq[sl] = _sg(Q[a:b], dt, 2)
+        dtau[sl] = _sg(TAU[a:b], dt, 1)
+        pos += b - a
+    tt, tau = t[idx], TAU[idx]
+    Fi = {s: v[idx] for s, v in F.items()}
+    # edges of each run are poorly differentiated: drop a half window at both ends
+    half = max(3, int(round(SG_WINDOW_S / dt)) // 2)
+    keep = np.ones(len(idx), bool)
+    pos = 0
+    for a, b in runs:
+        keep[pos:pos + half] = False
+        keep[pos + b - a - half:pos + b - a] = False
+        pos += b - a
+    motion = np.cumsum(np.abs(dq).sum(axis=1) * keep)
+    split = int(np.searchsorted(motion, 0.5 * motion[-1])) if motion[-1] > 0 else len(idx) // 2
+    rows = np.flatnonzero(keep)
+    fit_rows, held_rows = rows[rows < split], rows[rows >= split]
+    if len(fit_rows) < 10 or len(held_rows) < 10:
+        raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
+    stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
+    fit_rows, held_rows = stride(fit_rows), stride(held_rows)
+    passive = bool(np.all(tau == 0.0))
+    data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
+                tt, q, dq, tau, Fi, float(tt[split]) if split < len(tt) else float(tt[-1]))
+    return data
+
+
+class Replay:
+    """A DART skeleton (nominal or extended) that replays :class:`Data`.
+
+    ``setup``: the :class:`Setup`; the skeleton is built fresh so that extending it does not touch
+    other replays. ``joints``: the model DOF order used by the data.
+    """
+
+    def __init__(self, setup: Setup, sensors: list[str]):
+        self.setup = setup
+        self.skel = setup.skeleton()
+        sk = self.skel
+        self.joints = [sk.getDof(i).getName() for i in range(sk.getNumDofs())]
+        self.sensors = list(sensors)
+        self.app = {}
+        for s in self.sensors:
+            a = setup.application.get(s, s)
+            body_s, body_a = sk.getBodyNode(s), sk.getBodyNode(a)
+            if body_s is None:
+                raise HiroInputError(f"sensor {s!r}: the model has no link of that name")
+            body_a = body_a or body_s
+            R_rel = np.asarray(body_a.getWorldTransform().rotation()).T @ np.asarray(body_s.getWorldTransform().rotation())
+            self.app[s] = (body_a, R_rel)
+        # model-side corrections (set by the extended model): q_meas = q_true + q_offset, F_meas = bias + scale F_true,
+        # extra torque terms tau_extra(data_rows) -> (n, n_dof)
+        self.q_offset = np.zeros(len(self.joints))
+        self.f_bias = {s: np.zeros(3) for s in self.sensors}
+        self.f_scale = {s: 1.0 for s in self.sensors}
+        self.tau_delay = np.zeros(len(self.joints))
+        self.extra_terms: list = []  # callables (Data) -> (n, n_dof): extra torque the model needs
+        self.q_terms: list = []  # callables (q_meas, tau) -> (n, n_dof): q_meas − q_true
+        self.coulomb = np.zeros(len(self.joints))  # applied in DART forward sims; analytic f·tanh(q̇/ε) in ID
+
+    # -- corrections -------------------------------------------------------------------------
+    def true_q(self, q, tau=None):
+        out = q - self.q_offset
+        for term in self.q_terms:
+            out = out - term(q, tau)
+        return out
+
+    def true_F(self, F: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        return {s: (v - self.f_bias.get(s, 0.0)) / self.f_scale.get(s, 1.0) for s, v in F.items() if s in self.app}
+
+    def true_tau(self, data: Data, t: np.ndarray, tau: np.ndarray, dtau: np.ndarray) -> np.ndarray:
+        """τ acting at ``t``: the logged torque delayed by ``tau_delay`` (first order)."""
+        return tau - self.tau_delay * dtau
+
+    # -- inverse dynamics --------------------------------------------------------------------
+    def inverse_dynamics(self, q, dq, ddq, F: dict[str, np.ndarray], tau=None) -> np.ndarray:
+        """``τ_ID`` (n, n_dof) [N·m]; see the module docstring. ``q``, ``F``: measured (corrected here)."""
+        sk = self.skel
+        qt = self.true_q(q, tau)
+        Ft = self.true_F(F)
+        out = np.empty_like(qt)
+        bodies = [(self.app[s][0], self.app[s][1], Ft[s]) for s in Ft]
+        zero = np.zeros(3)
+        for k in range(len(qt)):
+            sk.setPositions(qt[k]); sk.setVelocities(dq[k]); sk.setAccelerations(ddq[k])
+            for body, R, f in bodies:
+                body.setExtForce(-(R @ f[k]), zero, True, True)
+            sk.computeInverseDynamics(bool(bodies), True, False)
+            out[k] = sk.getForces()
+        for body, _, _ in bodies:
+            body.clearExternalForces()
+        return out
+
+    def model_torque(self, d: Data) -> np.ndarray:
+        """The torque the (extended) model needs at the rows of ``d``: ID plus extra terms plus friction."""
+        tau = self.inverse_dynamics(d.q, d.dq, d.ddq, d.F, d.tau)
+        if self.coulomb.any():
+            from hiro.analyses.effects import smooth_sign
+            tau = tau + self.coulomb * smooth_sign(d.dq)
+        for term in self.extra_terms:
+            tau = tau + term(d)
+        return tau
+
+    def residual(self, d: Data) -> np.ndarray:
+        """``r = τ_acting − τ_model`` (n, n_dof) [N·m]."""
+        return self.true_tau(d, d.t, d.tau, d.dtau) - self.model_torque(d)
+
+    def sensor_residual(self, d: Data, r: np.ndarray) -> dict[str, np.ndarray]:
+        """``F_implied − F_meas`` per sensor (n, 3) [N] from the residual on the sensor's own joints."""
+        sk = self.skel
+        own = {}
+        anc = {}
+        for s in self.sensors:
+            body = self.app[s][0]
+            anc[s] = set(_ancestor_dofs(sk, body))
+        for s in self.sensors:
+            others = set().union(*[anc[o] for o in self.sensors if o != s]) if len(self.sensors) > 1 else set()
+            own[s] = sorted(anc[s] - others)
+        out = {}
+        qt = self.true_q(d.q, d.tau)
+        for s in self.sensors:
+            cols = own[s]
+            if not cols:
+                continue
+            body, R = self.app[s]
+            res = np.empty((len(qt), 3))
+            for k in range(len(qt)):
+                sk.setPositions(qt[k])
+                J = np.asarray(sk.getLinearJacobian(body))[:, cols]  # world frame, at the application point
+                Rw = np.asarray(body.getWorldTransform().rotation()) @ R  # sensor frame -> world
+                A = (Rw.T @ J).T  # (k, 3): torques per unit sensor-frame force on the robot... force *applied* is −F
+                res[k] = -np.linalg.lstsq(A, r[k, cols], rcond=None)[0] * self.f_scale.get(s, 1.0)
+            out[s] = res
+        return out
+
+    # -- forward simulation ------------------------------------------------------------------
+    def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> tuple[np.ndarray, np.ndarray]:
+        """Forward replay over the held-out (or fit) time span; returns (t (m,), error (m, n_dof) [rad]).
+
+        Windows as in the module docstring; at most ``max_seconds`` of simulated time (evenly
+        chosen windows) to bound the cost on long logs.
+        """
+        idx = {"held": d.held, "fit": d.fit, "all": np.concatenate([d.fit, d.held])}[part]
+        t_lo, t_hi = d.t[idx[0]], d.t[idx[-1]]
+        ft = d.full_t
+        sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
+        if len(sel) < 3:
+            return np.zeros(0), np.zeros((0, len(self.joints)))
+        # contiguous pieces of the full series in this span
+        pieces = [(a, b) for a, b in _runs((ft >= t_lo) & (ft <= t_hi)) if b - a > 2]
+        pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
+        win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
+        windows = []
+        for a, b in pieces:
+            if win is None:
+                windows.append((a, b))
+            else:
+                windows += [(s, min(s + win, b)) for s in range(a, b - 2, win)]
+        budget = int(max_seconds / d.dt)
+        total = sum(b - a for a, b in windows)
+        if total > budget and len(windows) > 1:
+            keep = max(1, int(len(windows) * budget / total))
+            pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
+            windows = [windows[i] for i in pick]
+        world = dart.simulation.World()
+        world.setTimeStep(d.dt)
+        world.setGravity(np.array([0.0, 0.0, -9.81]))
+        sk = self.skel
+        world.addSkeleton(sk)
+        for i, c in enumerate(self.coulomb):
+            if c > 0:
+                sk.getDof(i).setCoulombFriction(float(c))
+        ts, errs = [], []
+        zero = np.zeros(3)
+        Ft = self.true_F(d.full_F)
+        qtrue = self.true_q(d.full_q, d.full_tau)
+        tau_full = self.true_tau(d, d.full_t, d.full_tau, _sg(d.full_tau, d.dt, 1) if self.tau_delay.any() else 0.0)
+        for a, b in windows:
+            sk.setPositions(qtrue[a]); sk.setVelocities(d.full_dq[a])
+            for k in range(a, b):
+                if k > a:
+                    ts.append(ft[k]); errs.append(sk.getPositions() - qtrue[k])
+                if k == b - 1:
+                    break
+                tau = tau_full[k].copy()
+                if self.extra_terms:
+                    row = _row_data(d, sk, k)
+                    for term in self.extra_terms:
+                        tau -= term(row)[0]
+                sk.setForces(tau)
+                for s, v in Ft.items():
+                    body, R = self.app[s]
+                    body.setExtForce(-(R @ v[k]), zero, True, True)
+                world.step()
+        for i in range(len(self.coulomb)):
+            sk.getDof(i).setCoulombFriction(0.0)
+        world.removeSkeleton(sk)
+        return np.asarray(ts), np.asarray(errs).reshape(-1, len(self.joints))
+
+
+def _ancestor_dofs(sk, body) -> list[int]:
+    out = []
+    b = body
+    while b is not None:
+        j = b.getParentJoint()
+        for i in range(j.getNumDofs()):
+            out.append(int(j.getIndexInSkeleton(i)))
+        b = b.getParentBodyNode()
+    return out
+
+
+def _split_gaps(t, pieces, dt):
+    for a, b in pieces:
+        gaps = np.flatnonzero(np.diff(t[a:b]) > 1.5 * dt)
+        start = a
+        for g in gaps:
+            yield start, a + g + 1
+            start = a + g + 1
+        yield start, b
+
+
+def _row_data(d: Data, sk, k: int) -> Data:
+    """A one-row :class:`Data` of the current simulated state (for the extra torque terms)."""
+    q = np.asarray(sk.getPositions())[None]
+    dq = np.asarray(sk.getVelocities())[None]
+    z = np.zeros_like(q)
+    return Data(d.joints, d.full_t[k:k + 1], q, dq, z, d.full_tau[k:k + 1], z,
+                {s: v[k:k + 1] for s, v in d.full_F.items()}, np.arange(0), np.arange(0), d.dt, d.passive,
+                d.full_t, d.full_q, d.full_dq, d.full_tau, d.full_F, d.t_split)
+
+
+def rms(x, axis=None) -> np.ndarray:
+    x = np.asarray(x, float)
+    if x.size == 0:
+        return np.float64(np.nan) if axis is None else np.full(x.shape[1 - axis] if x.ndim == 2 else 0, np.nan)
+    return np.sqrt(np.mean(x * x, axis=axis))
