@@ -132,6 +132,39 @@ def test_sensor_forces_and_f_C_give_the_same_arrows(asm):
         np.testing.assert_allclose(x.vector, y.vector, atol=1e-12)
 
 
+@pytest.mark.parametrize("tool", ["knife", "tweezers"])
+def test_hold_forces_carry_the_tool_weight(tool):
+    """--forces hold: D_toolᵀ f_C equals the gravity wrench, the finger forces add up to the
+    tool's weight (upwards), and the moment about the tool origin is r_com × (−m g)."""
+    from hiro.assembly import assemble
+    from hiro.viewer.inspection import gravity_wrench, hold_forces
+
+    a = assemble(tool)
+    skel = a.tool_skel
+    m = sum(skel.getBodyNode(i).getMass() for i in range(skel.getNumBodyNodes()))
+    com = sum(skel.getBodyNode(i).getMass() * np.asarray(skel.getBodyNode(i).getCOM())
+              for i in range(skel.getNumBodyNodes())) / m
+    W = gravity_wrench(a)
+    f = hold_forces(a)
+    R = a.hand.R_wb
+    np.testing.assert_allclose(a.D_tool().T @ f, W, atol=1e-9)
+    np.testing.assert_allclose(R @ f.reshape(-1, 3).sum(0), [0, 0, m * 9.81], atol=1e-6)
+    r = com - skel.getRootBodyNode().getWorldTransform().translation()
+    np.testing.assert_allclose(R @ W[3:6], np.cross(r, [0, 0, m * 9.81]), atol=1e-6)
+
+
+def test_show_connection_writes_the_chosen_set(tmp_path):
+    from hiro.viewer import show_assembly, show_connection
+
+    out = show_connection("knife", {"thumb": "contact_1", "index": "contact_2", "middle": "contact_3"},
+                          html=tmp_path / "c.html")
+    assert out == tmp_path / "c.html" and out.stat().st_size > 100_000
+    ins = show_assembly.last
+    assert ins.connected == {"thumb": "contact_1", "index": "contact_2", "middle": "contact_3"}
+    assert [a.path for a in ins.arrows][-2:] == ["wrench/force", "wrench/moment"]
+    assert "<script>" in out.read_text()[:5000] or "MeshCat" in out.read_text()
+
+
 def test_manipulability_ellipsoid_matches_sampled_joint_speeds(asm):
     """Every reachable ṗ_tool from ‖q̇‖ = 1 lies inside the ellipsoid, and the extreme ones touch it."""
     D, J = asm.D_tool(), asm.J_CF()

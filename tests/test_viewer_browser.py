@@ -21,7 +21,13 @@ F_DES = np.array([0.5, 0.0, 2.0, 0.0, 0.0, 0.05])  # tool wrench [N, N·m] in th
 
 @pytest.fixture(scope="module")
 def browser():
-    with Browser(size=(900, 700)) as b:
+    from hiro.viewer.browser import BrowserError
+
+    try:
+        b = Browser(size=(900, 700))
+    except BrowserError as exc:  # installed but cannot run here
+        pytest.skip(f"browser tests skipped: {exc}")
+    with b:
         yield b
 
 

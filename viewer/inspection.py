@@ -142,6 +142,53 @@ def contact_forces_base(asm, forces: dict[str, np.ndarray]) -> np.ndarray:
     return np.concatenate(out) if out else np.zeros(0)
 
 
+def gravity_wrench(asm, h: float = 1e-6) -> np.ndarray:
+    """col[F_tool, τ_tool] (6+k,) [N, N·m] in Σ_b that the fingers must apply to hold the tool
+    still against gravity: the gradient of the tool's potential energy U = −Σ_b m_b gᵀ p_b
+    (world gravity of the assembly, centres of mass of every tool body) with respect to
+    v_tool = [ᵇṗ, ᵇω, θ̇] — central differences of :meth:`ToolKinematics.move` (error O(h²)),
+    the tool state restored afterwards."""
+    tool = asm.tool
+    skel = tool_skeleton(asm)
+    g = np.asarray(asm.world.getGravity(), float)
+    q0 = skel.getPositions().copy()
+
+    def U() -> float:
+        return -sum(skel.getBodyNode(i).getMass() * g @ np.asarray(skel.getBodyNode(i).getCOM())
+                    for i in range(skel.getNumBodyNodes()))
+
+    n = skel.getNumDofs()
+    W = np.zeros(n)
+    try:
+        for i in range(n):
+            e = np.zeros(n)
+            e[i] = 1.0
+            tool.move(e, h)
+            up = U()
+            skel.setPositions(q0)
+            tool.move(e, -h)
+            down = U()
+            skel.setPositions(q0)
+            W[i] = (up - down) / (2 * h)
+    finally:
+        skel.setPositions(q0)
+    return W
+
+
+def hold_forces(asm) -> np.ndarray:
+    """f_C (3n,) [N] in Σ_b, ``asm.pairs`` order: the minimum-norm finger forces at the spheres
+    that hold the tool still against gravity, D_toolᵀ f_C = :func:`gravity_wrench` (no internal
+    squeeze). Exact when D_tool has full column rank (a tool the fingers fully constrain)."""
+    from hiro.kinematics import min_norm_forces
+
+    D = asm.D_tool()
+    W = gravity_wrench(asm)
+    try:
+        return min_norm_forces(D, W)
+    except np.linalg.LinAlgError:
+        return np.linalg.pinv(D.T) @ W
+
+
 def inspect_assembly(asm, forces: dict[str, np.ndarray] | None = None, *, f_C=None, wrench=None,
                      ellipsoid: bool = False, force_scale: float | None = None,
                      moment_scale: float | None = None) -> Inspection:

@@ -40,6 +40,20 @@ def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = 
 show_assembly.last: Inspection | None = None
 
 
+def show_connection(tool, assignment, *, html: str | Path | None = None, block: bool = True,
+                    ellipsoid: bool = False, out=None):
+    """Show a finger set chosen for ``tool`` (what ``hiro connect TOOL --view`` calls):
+    ``assignment`` finger -> contact (e.g. ``ConnectResult.chosen.assignment``), the tool at its
+    nominal pose, with the minimum-norm finger forces that hold it against gravity
+    (:func:`~hiro.viewer.inspection.hold_forces`). Returns as :func:`show_assembly`."""
+    from hiro.assembly import assemble
+
+    from .inspection import hold_forces
+
+    asm = assemble(tool, dict(assignment))
+    return show_assembly(asm, f_C=hold_forces(asm), ellipsoid=ellipsoid, html=html, block=block, out=out)
+
+
 def load_log(path: str | Path, model: str | None = None) -> tuple[object, Model]:
     """Read a log and build the model it names (``model`` overrides the sidecar's ``model``).
     Raises :class:`hiro.errors.HiroInputError` (one line) for a bad file or unknown model."""

@@ -4,8 +4,9 @@
   arm, hand, fingers, tool and its contact spheres; the connected fingers highlighted (chartreuse),
   the unused ones greyed; fingertip force arrows (magenta) and the tool wrench at the tool origin
   (force spring green, moment violet); ``--ellipsoid``: the tool's translational manipulability
-  ellipsoid (cyan). The forces are the fingertip sensor readings after ``--settle`` seconds of
-  passive simulation under gravity.
+  ellipsoid (cyan). ``--forces hold`` (default): the minimum-norm finger forces that hold the tool
+  still against gravity; ``--forces sensors``: the fingertip sensor readings after ``--settle``
+  seconds of passive simulation under gravity.
 * ``hiro view run.csv``: plays a ``hiro-log/1`` log back as a meshcat animation at ``--fps``
   frames per second, forces included (the model comes from the sidecar or ``--model``).
 
@@ -48,11 +49,16 @@ def view_tool(args: argparse.Namespace) -> int:
     from hiro.assembly import assemble
     from hiro.viewer import inspect_assembly, show_assembly
 
-    asm = assemble(args.target, choose_fingers(args.target, args.fingers))
+    from hiro.viewer.inspection import hold_forces
+
     if args.settle < 0:
         raise HiroInputError(f"--settle must be >= 0, got {args.settle}")
-    asm.step(int(round(args.settle / asm.world.getTimeStep())))
-    ins = inspect_assembly(asm, ellipsoid=args.ellipsoid, force_scale=args.force_scale)
+    asm = assemble(args.target, choose_fingers(args.target, args.fingers))
+    if args.forces == "hold":
+        ins = inspect_assembly(asm, f_C=hold_forces(asm), ellipsoid=args.ellipsoid, force_scale=args.force_scale)
+    else:
+        asm.step(int(round(args.settle / asm.world.getTimeStep())))
+        ins = inspect_assembly(asm, ellipsoid=args.ellipsoid, force_scale=args.force_scale)
     print(f"fingers: {', '.join(f'{f}->{c}' for f, c in asm.pairs)}; loop error {asm.loop_error() * 1e3:.3f} mm")
     for k, v in ins.numbers.items():
         print(f"  {k}: {v}")
@@ -88,8 +94,11 @@ def register(sub) -> None:
     p.add_argument("--fingers", default="auto",
                    help="auto (default) or a comma list in contact order, e.g. thumb,index,middle")
     p.add_argument("--ellipsoid", action="store_true", help="draw the tool's manipulability ellipsoid")
+    p.add_argument("--forces", choices=("hold", "sensors"), default="hold",
+                   help="hold: min-norm finger forces holding the tool against gravity (default); "
+                        "sensors: fingertip sensor readings after --settle s of passive simulation")
     p.add_argument("--settle", type=float, default=0.3, metavar="S",
-                   help="seconds of passive simulation before reading the sensor forces (default 0.3)")
+                   help="with --forces sensors: seconds of passive simulation first (default 0.3)")
     p.add_argument("--force-scale", type=float, default=None, metavar="M_PER_N",
                    help="arrow length per newton [m/N] (default: longest arrow 8 cm)")
     p.add_argument("--model", default=None, help="log playback: model to play on (overrides the sidecar)")
