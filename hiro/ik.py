@@ -9,6 +9,7 @@ with its remaining distance, so "unreachable by 4.2 mm" can be said.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,18 @@ from hiro.kinematics import Hand
 
 #: a contact counts as reached when the seat is within this distance of it [m]
 REACH_TOL = 1e-6
+
+
+_EYE3 = np.eye(3)
+
+
+def _solve3(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x = A⁻¹ b for a 3×3 A by the adjugate (no LAPACK call overhead on the hot path)."""
+    c0 = np.cross(A[1], A[2])
+    c1 = np.cross(A[2], A[0])
+    c2 = np.cross(A[0], A[1])
+    det = float(A[0] @ c0)
+    return (c0 * b[0] + c1 * b[1] + c2 * b[2]) / det if det != 0.0 else np.linalg.lstsq(A, b, rcond=None)[0]
 
 
 @dataclass
@@ -48,16 +61,16 @@ def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e
         lam = 1e-6
         hand.set_q(finger, q)
         e = p - hand.seat_base(finger)
-        err = float(np.linalg.norm(e))
+        err = math.sqrt(float(e @ e))
         for _ in range(max_iter):
             if err < tol:
                 break
             J = hand.contact_jacobian(finger)
-            dq = np.linalg.solve(J.T @ J + lam * np.eye(3), J.T @ e)
+            dq = _solve3(J.T @ J + lam * _EYE3, J.T @ e)
             q_new = np.clip(q + dq, lo, hi)
             hand.set_q(finger, q_new)
             e_new = p - hand.seat_base(finger)
-            err_new = float(np.linalg.norm(e_new))
+            err_new = math.sqrt(float(e_new @ e_new))
             if err_new < err:
                 q, e, err = q_new, e_new, err_new
                 lam = max(lam * 0.1, 1e-9)
