@@ -104,6 +104,18 @@ def test_arrow_spans_its_vector():
     np.testing.assert_allclose(base[:3], o, atol=1e-12)
     down = arrow_matrices(o, [0, -1.0, 0], 1.0, style)  # the antiparallel case of the rotation
     np.testing.assert_allclose((down[""] @ down["head"] @ tip_local)[:3], o + [0, -1, 0], atol=1e-12)
+    zero = arrow_matrices(o, [0.0, 0.0, 0.0], 1.0, style)  # a zero force leaves no visible disc
+    for part in ("shaft", "head"):
+        assert np.abs(zero[part][:3, :3]).max() < 1e-8
+
+
+def test_unavailable_reason_names_the_missing_browser(monkeypatch):
+    from hiro.viewer import browser
+
+    monkeypatch.setattr(browser, "CHROMIUM", "/nonexistent/chromium")
+    monkeypatch.setattr(browser.shutil, "which", lambda name: None)
+    reason = browser.unavailable_reason()
+    assert reason and "chromium" in reason and "make browser" in reason
 
 
 def test_inspection_wrench_is_D_tool_transpose_f_C(asm):

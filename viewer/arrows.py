@@ -6,7 +6,8 @@ An arrow at meshcat path ``P`` is three nodes:
 * ``P/shaft``: a unit cylinder (axis y) scaled to the shaft length ``L - h`` and moved to span it;
 * ``P/head``: a cone (apex +y) of length ``h = min(head_fraction · L, head_max)``, scaled with it.
 
-The total length is ``L = scale · |v|`` [m] for a vector ``v`` [N or N·m] and ``scale`` [m/N].
+The total length is ``L = scale · |v|`` [m] for a vector ``v`` [N or N·m] and ``scale`` [m/N];
+an arrow shorter than 1 µm is shrunk to nothing (no flat disc for a zero force).
 :func:`arrow_frames` computes the node poses for ``n`` vectors at once (used for playback tracks);
 :func:`arrow_matrices` gives the same as 4x4 transforms for a static scene.
 """
@@ -70,7 +71,7 @@ def arrow_frames(origins, vectors, scale: float, style: ArrowStyle) -> dict[str,
     s = np.maximum(L - h, _TINY)
     h = np.maximum(h, _TINY)
     zeros = np.zeros_like(L)
-    ones = np.ones_like(L)
+    ones = np.where(L > 1e-6, 1.0, _TINY)  # a (near) zero vector: shrink the whole arrow away
     return {
         "position": o,
         "quaternion": _quat_y_to(d),
