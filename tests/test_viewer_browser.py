@@ -157,6 +157,54 @@ def test_any_tool_urdf_shows_without_viewer_code(browser, tmp_path):
     assert {f"probe/{b}" for b in ("probe", "shaft", "tip", "contact_1", "contact_2", "contact_3")} <= bodies
 
 
+def _probe_tool(tmp_path):
+    """The probe fixture as a complete tool description: its contact spheres moved to the knife's
+    contact layout and a sidecar with the knife's nominal pose (so the fingers reach them, however
+    the built-in placeholders change)."""
+    import shutil
+    import xml.etree.ElementTree as ET
+
+    from hiro.tooldesc import resolve_tool_path
+
+    knife = resolve_tool_path("knife")
+    k_origin = {j.find("child").get("link"): j.find("origin").get("xyz")
+                for j in ET.parse(knife).getroot().findall("joint") if j.find("child").get("link").startswith("contact_")}
+    tree = ET.parse(DATA / "probe_tool.urdf")
+    for j in tree.getroot().findall("joint"):
+        child = j.find("child").get("link")
+        if child in k_origin:
+            j.find("origin").set("xyz", k_origin[child])
+    urdf = tmp_path / "probe_tool.urdf"
+    tree.write(urdf)
+    shutil.copy(DATA / "tip.stl", tmp_path / "tip.stl")
+    toml = knife.with_suffix(".toml").read_text()
+    pose = toml[toml.index("[pose]"):]
+    pose = pose[:pose.index("\n[", 1) + 1] if "\n[" in pose[1:] else pose
+    (tmp_path / "probe_tool.toml").write_text('[tool]\nname = "probe"\n\n' + pose)
+    return urdf
+
+
+def test_hiro_view_of_an_unseen_tool_urdf(browser, tmp_path):
+    """`hiro view some_tool.urdf --html`: every body of the new tool (box, cylinder, STL mesh,
+    contact spheres) is on the page, the held contacts highlighted, one arrow per finger."""
+    import subprocess
+    import sys
+
+    urdf = _probe_tool(tmp_path)
+    html = tmp_path / "probe.html"
+    hiro = Path(sys.executable).with_name("hiro")
+    r = subprocess.run([str(hiro), "view", str(urdf), "--fingers", "thumb,index,middle", "--html", str(html)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    browser.open(html)
+    objs = browser.wait_for(lambda o: any(p.endswith("wrench/force/head") for p, _, _ in o))
+    bodies = _bodies(objs)
+    assert {f"probe/{b}" for b in ("probe", "shaft", "tip", "contact_1", "contact_2", "contact_3")} <= bodies
+    colour = {p.split("/hiro/", 1)[1]: c for p, c, _ in objs if "/hiro/" in p}
+    assert all(colour[f"probe/contact_{k}/0"] == colors.CONNECTED for k in (1, 2, 3))
+    assert sum(1 for p in colour if p.startswith("forces/") and p.endswith("/head")) == 3
+
+
 _SEEK = """
 const want = arguments[0]; let found = null;
 viewer.scene.traverse(o => { const n = []; for (let p = o; p; p = p.parent) { if (p.name) n.unshift(p.name); }

@@ -30,7 +30,7 @@
   </link>
   <joint name="shaft_fix" type="fixed"><parent link="probe"/><child link="shaft"/><origin xyz="0.03 0 0"/></joint>
   <joint name="tip_fix" type="fixed"><parent link="shaft"/><child link="tip"/><origin xyz="0.06 0 0"/></joint>
-  <joint name="contact_1_fix" type="fixed"><parent link="probe"/><child link="contact_1"/><origin xyz="0 0.02 0.006"/></joint>
-  <joint name="contact_2_fix" type="fixed"><parent link="probe"/><child link="contact_2"/><origin xyz="0.02 -0.015 0.006"/></joint>
-  <joint name="contact_3_fix" type="fixed"><parent link="probe"/><child link="contact_3"/><origin xyz="-0.02 -0.015 0.006"/></joint>
+  <joint name="contact_1_fix" type="fixed"><parent link="probe"/><child link="contact_1"/><origin xyz="0 0.025 0"/></joint>
+  <joint name="contact_2_fix" type="fixed"><parent link="probe"/><child link="contact_2"/><origin xyz="0.040 -0.015 0"/></joint>
+  <joint name="contact_3_fix" type="fixed"><parent link="probe"/><child link="contact_3"/><origin xyz="-0.030 -0.015 0.010"/></joint>
 </robot>
