@@ -188,9 +188,17 @@ def test_manipulability_ellipsoid_matches_sampled_joint_speeds(asm):
     qd /= np.linalg.norm(qd, axis=1, keepdims=True)  # closure-consistent joint speeds, unit norm
     p = (np.linalg.pinv(D) @ J @ qd.T).T[:, :3]
     r = np.sqrt(np.sum(((p @ R) / radii) ** 2, axis=1))
-    assert r.max() <= 1 + 1e-9
-    axis = R[:, -1] * radii[-1]  # the longest axis is reached
-    assert np.max(p @ R[:, -1]) / radii[-1] > 0.9 or np.linalg.norm(axis) > 0
+    assert r.max() <= 1 + 1e-9 and r.max() > 0.5
+    # each semi-axis end is reached by a closure-consistent unit joint speed
+    A = D.T @ np.linalg.solve(J @ J.T, D)
+    Ainv = np.linalg.inv(A)
+    for i in range(3):
+        e = np.zeros(D.shape[1])
+        e[:3] = R[:, i]
+        v = Ainv @ e / np.sqrt(e @ Ainv @ e)
+        qd = np.linalg.solve(J, D @ v)
+        assert np.linalg.norm(qd) == pytest.approx(1.0, rel=1e-9)
+        np.testing.assert_allclose(v[:3], R[:, i] * radii[i], atol=1e-9)
 
 
 def test_frame_times_thin_to_display_rate():
