@@ -183,7 +183,7 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
                 table.dist[p, fi, ci] = r.distance
                 table.reached[p, fi, ci] = r.reached
                 table.at_limit[p, fi, ci] = bool(np.any(r.q - lo < LIMIT_TOL) or np.any(hi - r.q < LIMIT_TOL))
-                table.J[p, fi, ci] = hand.contact_jacobian(f) / L
+                table.J[p, fi, ci] = r.J / L
                 table.wq[p, fi, ci] = w_q(r.q, lo, hi, gamma)
         if progress is not None:
             progress(p + 1, P)

@@ -69,14 +69,13 @@ def w_a_all(D_hat: np.ndarray, J_blocks: np.ndarray) -> dict[str, np.ndarray]:
     detJ = np.prod(np.abs(np.linalg.det(J_blocks)), axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = np.linalg.inv(np.where(detJ[:, None, None, None] > 0, J_blocks, np.eye(3)))
-        Bh = np.einsum("pnij,pnjc->pnic", inv, D_hat.reshape(P, n, 3, cols)).reshape(P, rows, cols)
+        Bh = np.matmul(inv, D_hat.reshape(P, n, 3, cols)).reshape(P, rows, cols)
         wb = np.where(detJ > 0, _sqrt_det_gram(Bh), np.inf)
         wc = np.where(np.isfinite(wb) & (wb > 0), 1.0 / wb, 0.0)
-        Jcf = np.zeros((P, rows, rows))
-        for i in range(n):
-            Jcf[:, 3 * i:3 * i + 3, 3 * i:3 * i + 3] = J_blocks[:, i]
-        G = np.einsum("prc,prs->pcs", D_hat, D_hat)
-        H = np.einsum("prc,prs,pts,ptd->pcd", D_hat, Jcf, Jcf, D_hat)
+        # Ĵ_CFᵀ D̂ block by block: row block i is Ĵ_Fiᵀ D̂_i
+        K = np.matmul(np.swapaxes(J_blocks, -1, -2), D_hat.reshape(P, n, 3, cols)).reshape(P, rows, cols)
+        G = np.matmul(np.swapaxes(D_hat, -1, -2), D_hat)
+        H = np.matmul(np.swapaxes(K, -1, -2), K)
         dG = np.linalg.det(G)
         wd = np.where(dG > 0, np.sqrt(np.clip(np.linalg.det(H), 0, None)) / np.where(dG > 0, dG, 1), 0.0)
     return {"A": grasp, "B": wb, "C": wc, "D": wd, "E": grasp * detJ}
@@ -93,7 +92,7 @@ def conditioning(D_hat: np.ndarray, J_blocks: np.ndarray) -> dict[str, np.ndarra
     with np.errstate(divide="ignore", invalid="ignore"):
         ok = sig_f > 0
         inv = np.linalg.inv(np.where(ok[:, None, None, None], J_blocks, np.eye(3)))
-        Bh = np.einsum("pnij,pnjc->pnic", inv, D_hat.reshape(P, n, 3, cols)).reshape(P, rows, cols)
+        Bh = np.matmul(inv, D_hat.reshape(P, n, 3, cols)).reshape(P, rows, cols)
         sB = np.linalg.svd(Bh, compute_uv=False)
         cond = np.where(ok & (sB[:, -1] > 0), sB[:, 0] / sB[:, -1], np.inf)
     return {"sigma_min_D_tool": sD[:, -1], "sigma_min_D_rel": sD[:, -1] / sD[:, 0],

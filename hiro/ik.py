@@ -24,12 +24,18 @@ _EYE3 = np.eye(3)
 
 
 def _solve3(A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """x = A⁻¹ b for a 3×3 A by the adjugate (no LAPACK call overhead on the hot path)."""
-    c0 = np.cross(A[1], A[2])
-    c1 = np.cross(A[2], A[0])
-    c2 = np.cross(A[0], A[1])
-    det = float(A[0] @ c0)
-    return (c0 * b[0] + c1 * b[1] + c2 * b[2]) / det if det != 0.0 else np.linalg.lstsq(A, b, rcond=None)[0]
+    """x = A⁻¹ b for a 3×3 A by Cramer's rule in scalars (no LAPACK call on the hot path)."""
+    (a, b_, c), (d, e, f), (g, h, i) = A.tolist()
+    x, y, z = b.tolist()
+    co0, co1, co2 = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * co0 + b_ * co1 + c * co2
+    if det == 0.0:
+        return np.linalg.lstsq(A, b, rcond=None)[0]
+    return np.array([
+        co0 * x + (c * h - b_ * i) * y + (b_ * f - c * e) * z,
+        co1 * x + (a * i - c * g) * y + (c * d - a * f) * z,
+        co2 * x + (b_ * g - a * h) * y + (a * e - b_ * d) * z,
+    ]) / det
 
 
 @dataclass
@@ -39,7 +45,12 @@ class IKResult:
     distance: float        # remaining ‖C(q) − p‖ [m]
     reached: bool
     at_limit: bool         # some joint sits on its limit (within 1e-6 rad)
-    sigma_min: float       # σ_min of D_Fi J_Fi at q [m/rad]
+    J: np.ndarray          # D_Fi J_Fi at q (3×3) [m/rad]
+
+    @property
+    def sigma_min(self) -> float:
+        """σ_min of D_Fi J_Fi at q [m/rad]: distance to a finger singularity."""
+        return float(np.linalg.svd(self.J, compute_uv=False)[-1])
 
 
 def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e-11, max_iter: int = 40,
@@ -85,6 +96,5 @@ def solve_finger_ik(hand: Hand, finger: str, p_base, *, q0=None, tol: float = 1e
             break
     q, err = best
     hand.set_q(finger, q)
-    s = np.linalg.svd(hand.contact_jacobian(finger), compute_uv=False)
     at_limit = bool(np.any(q - lo < 1e-6) or np.any(hi - q < 1e-6))
-    return IKResult(finger, q, err, err < REACH_TOL, at_limit, float(s[-1]))
+    return IKResult(finger, q, err, err < REACH_TOL, at_limit, hand.contact_jacobian(finger))
