@@ -209,20 +209,23 @@ def test_frame_times_thin_to_display_rate():
 
 # ------------------------------------------------------------------ playback on a passive simulation
 
+class _Paths:
+    """Stands in for a meshcat.Visualizer: log_animation only needs its paths."""
+
+    def __init__(self, p=("meshcat",)):
+        from meshcat.path import Path as MPath
+
+        self.path = MPath(p)
+
+    def __getitem__(self, k):
+        return _Paths(self.path.append(k).entries)
+
+
 def test_playback_tracks_follow_the_logged_joints_and_the_closed_loop(passive_csv):
     """The log of a passive simulation (write_log) plays back: one position/quaternion track per
     drawn body, the tool pose found through the loop closures matches the logged fingers."""
     log, model = load_log(passive_csv)
     assert model.asm is not None and model.asm.tool_skel.getName() == "knife"
-
-    class _Paths:  # log_animation only needs the visualizer's paths
-        def __init__(self, p=("meshcat",)):
-            from meshcat.path import Path as MPath
-            self.path = MPath(p)
-
-        def __getitem__(self, k):
-            return _Paths(self.path.append(k).entries)
-
     pb = log_animation(log, model, _Paths(), fps=30.0)
     assert pb.info["frames"] == 16 and pb.info["samples"] == 501
     assert pb.info["tool pose from loop closure, max residual [m]"] < 1e-4
@@ -237,6 +240,24 @@ def test_playback_tracks_follow_the_logged_joints_and_the_closed_loop(passive_cs
     np.testing.assert_allclose(clip.tracks["position"].values[-1], tip, atol=1e-9)
     knife = pb.animation.clips[_Paths()["hiro"]["knife"]["knife"].path].tracks["position"].values
     assert np.linalg.norm(np.subtract(knife[-1], knife[0])) > 0.01  # the tool sagged with the arm
+
+
+def test_playback_of_hiro_alone_keeps_the_model_colours(tmp_path):
+    """A log of HIRO alone (no tool, no finger connected): nothing is greyed or highlighted, and
+    the logged joint moves its finger."""
+    from hiro.logfile import Log, write_log
+    from hiro.viewer import colors
+
+    t = np.linspace(0, 1, 101)
+    csv = write_log(tmp_path / "alone.csv", Log(t=t, q={"index_j2": 0.8 * t}, sidecar={"model": "hiro3"}))
+    log, model = load_log(csv)
+    pb = log_animation(log, model, _Paths())
+    assert not any(s.color in (colors.UNUSED, colors.CONNECTED) for b in pb.scene.bodies for s in b.shapes)
+    assert pb.arrows == {} and pb.info["frames"] == 31
+    pos = pb.animation.clips[_Paths()["hiro"]["hiro3"]["index_l3"].path].tracks["position"].values
+    still = pb.animation.clips[_Paths()["hiro"]["hiro3"]["ring_l3"].path].tracks["position"].values
+    assert np.linalg.norm(np.subtract(pos[-1], pos[0])) > 0.005
+    assert np.linalg.norm(np.subtract(still[-1], still[0])) < 1e-12
 
 
 # ------------------------------------------------------------------ the server is always cleaned up

@@ -201,7 +201,7 @@ def log_animation(log, model: Model, vis, *, fps: float = DISPLAY_FPS, root: str
     times = frame_times(t, fps)
     m = len(times)
     connected = dict(getattr(asm, "assignment", {}) or {})
-    scene = Scene(world, root=root, style=finger_style(connected) if asm is not None else None)
+    scene = Scene(world, root=root, style=finger_style(connected) if connected else None)
 
     # joint trajectories at the frames, grouped per skeleton
     per_skel: dict[int, tuple[object, list[int], list[np.ndarray]]] = {}
