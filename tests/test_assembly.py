@@ -109,6 +109,12 @@ def test_malformed_tool_is_one_line_exit_2(tmp_path, hiro_cli, fname):
     assert urdf.read_bytes() == before
 
 
+def _set_pose_position(toml: str, new: str) -> str:
+    """Replace the [pose] position line of a sidecar."""
+    import re
+    return re.sub(r"(?m)^position = \[[^\]]*\]", f"position = {new}", toml, count=1)
+
+
 def _knife_copy(tmp_path, toml_edit):
     from hiro.tooldesc import tools_dir
     urdf = tmp_path / "myknife.urdf"
@@ -120,9 +126,9 @@ def _knife_copy(tmp_path, toml_edit):
 
 @pytest.mark.parametrize("edit,msg", [
     (lambda t: t.replace("[pose]", "[posture]"), "missing [pose]"),
-    (lambda t: t.replace("position = [0.130, 0.015, 0.070]", "position = [0.130, 0.015]"), "position must be 3"),
+    (lambda t: _set_pose_position(t, "[0.130, 0.015]"), "position must be 3"),
     (lambda t: t + "\n[joints.hinge]\nstiffness = 1.0\n", "does not have"),
-    (lambda t: t.replace("cone_deg = 15.0", "cone_deg = -3"), "cone_deg must be >= 0"),
+    (lambda t: t.replace("cone_deg = 5.0", "cone_deg = -3"), "cone_deg must be >= 0"),
     (lambda t: t + "\n[[[", "not valid TOML"),
 ])
 def test_malformed_sidecar_is_one_line_exit_2(tmp_path, hiro_cli, edit, msg):
@@ -140,7 +146,7 @@ def test_missing_sidecar_and_unknown_finger_and_unreachable_pose_exit_2(tmp_path
     assert r.returncode == 2 and "missing TOML sidecar" in r.stderr
     r = hiro_cli("model", "knife", "--fingers", "thumb,pinky")
     assert r.returncode == 2 and "unknown finger 'pinky'" in r.stderr and "Traceback" not in r.stderr
-    far = _knife_copy(tmp_path, lambda t: t.replace("position = [0.130, 0.015, 0.070]", "position = [0.6, 0.0, 0.3]"))
+    far = _knife_copy(tmp_path, lambda t: _set_pose_position(t, "[0.6, 0.0, 0.3]"))
     r = hiro_cli("model", far)
     assert r.returncode == 2 and "unreachable by the thumb" in r.stderr and "mm away" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
