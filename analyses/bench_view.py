@@ -9,7 +9,8 @@ written with :func:`hiro.logfile.write_log` and read back. Timed, ``--repeat`` t
 * ``build``: :func:`hiro.viewer.log_animation` (DART forward kinematics and the tool pose through
   the loop closures at every display frame, arrow poses, meshcat animation tracks);
 * ``send``: scene objects + animation sent to a running meshcat server;
-* ``total``: read + build + send, the figure the 2 s target is about.
+* ``total``: read + build + send, the figure the 2 s target is about;
+* ``html export``: meshcat's static export of that scene (``--html``), reported apart.
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ def run(args) -> dict:
 
     with tempfile.TemporaryDirectory() as tmp:
         csv = passive_log(Path(tmp) / "passive.csv", args.duration)
-        t_read, t_build, t_send, frames = [], [], [], 0
+        t_read, t_build, t_send, t_html, frames = [], [], [], [], 0
         with MeshcatServer() as server:
             for _ in range(max(1, args.repeat)):
                 t0 = time.perf_counter()
@@ -77,6 +78,8 @@ def run(args) -> dict:
                 server.vis.delete()
                 draw_playback(server.vis, pb)
                 t3 = time.perf_counter()
+                html_bytes = len(server.static_html())
+                t_html.append(time.perf_counter() - t3)
                 t_read.append(t1 - t0)
                 t_build.append(t2 - t1)
                 t_send.append(t3 - t2)
@@ -90,5 +93,7 @@ def run(args) -> dict:
         "build median [s]": statistics.median(t_build),
         "send median [s]": statistics.median(t_send),
         "total median [s]": statistics.median(total),
+        "html export median [s]": statistics.median(t_html),
+        "html size [MB]": html_bytes / 1e6,
         "target total [s]": 2.0,
     }
