@@ -73,7 +73,7 @@ def run(args) -> dict:
                 t0 = time.perf_counter()
                 log, model = load_log(csv)
                 t1 = time.perf_counter()
-                pb = log_animation(log, model, server.vis, fps=args.fps)
+                pb = log_animation(log, model, fps=args.fps)
                 t2 = time.perf_counter()
                 server.vis.delete()
                 draw_playback(server.vis, pb)

@@ -218,19 +218,18 @@ def test_playback_of_a_passive_simulation_log_animates_in_the_page(browser, tmp_
     """`hiro view LOG --html`: the page holds one animation action per animated node, as long as
     the log; seeking moves the tool where the Python side put it at that frame."""
     from hiro.analyses.bench_view import passive_log
-    from hiro.viewer import show_log
+    from hiro.viewer import load_log, log_animation, show_log
 
     csv = passive_log(tmp_path / "passive.csv", 1.0)
-    html = show_log(csv, html=tmp_path / "passive.html", fps=30.0)
-    pb = show_log.last
+    pb = log_animation(*load_log(csv), fps=30.0)
+    html = show_log(pb, html=tmp_path / "passive.html")
     browser.open(html)
     objs = browser.wait_for(lambda o: len(_bodies(o)) == len(pb.scene.bodies))
     assert sum(1 for p, _, _ in objs if "/hiro/forces/" in p) == 2 * 5
     n_actions, duration = browser.run("return [viewer.animator.actions.length, viewer.animator.duration]")
     assert n_actions == len(pb.animation.clips)
     assert duration == pytest.approx(1.0, abs=1e-6)
-    track = [c for p, c in pb.animation.clips.items() if p.lower().endswith("/hiro/knife/knife")][0]
-    values = track.tracks["position"].values
+    values = pb.track("hiro/knife/knife")
     for frame in (0, 15, 30):
         got = browser.run(_SEEK, "Scene/meshcat/hiro/knife/knife", frame / 30.0)
         np.testing.assert_allclose(got, values[frame], atol=1e-5)

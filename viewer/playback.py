@@ -27,6 +27,7 @@ from pathlib import Path
 
 import meshcat.animation as ma
 import numpy as np
+from meshcat.path import Path as MeshcatPath
 
 from hiro.errors import HiroInputError
 
@@ -190,11 +191,21 @@ class Playback:
     info: dict = field(default_factory=dict)
     centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
+    def track(self, path: str, name: str = "position") -> np.ndarray:
+        """Track ``name`` (position (m, 3) [m], quaternion (m, 4) x y z w, scale (m, 3)) of the
+        node at meshcat ``path`` below ``/meshcat``, e.g. ``hiro/knife/knife``; KeyError if none."""
+        return np.asarray(self.animation.clips[_mpath(path)].tracks[name].values, float)
 
-def log_animation(log, model: Model, vis, *, fps: float = DISPLAY_FPS, root: str = "hiro",
+
+def _mpath(*parts: str) -> MeshcatPath:
+    """The meshcat path ``/meshcat/<parts...>`` (what ``vis[a][b]...`` addresses)."""
+    return MeshcatPath(("meshcat",) + tuple(x for p in parts for x in p.split("/") if x))
+
+
+def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "hiro",
                   force_scale: float | None = None) -> Playback:
-    """Build the animation of ``log`` on ``model`` (module docstring). ``vis`` is the
-    ``meshcat.Visualizer`` the animation will be sent to (only its paths are used here)."""
+    """Build the animation of ``log`` on ``model`` (module docstring); nothing is sent yet
+    (:func:`draw_playback` does)."""
     check_log_matches(log, model)
     world, asm = model.world, model.asm
     t = np.asarray(log.t, float)
@@ -259,10 +270,8 @@ def log_animation(log, model: Model, vis, *, fps: float = DISPLAY_FPS, root: str
             centre = playback_centre(model)
 
     anim = ma.Animation(default_framerate=fps)
-    base = vis[root]
     for i, b in enumerate(scene.bodies):
-        path = vis[b.path].path
-        anim.clips[path] = ma.AnimationClip(tracks={
+        anim.clips[_mpath(b.path)] = ma.AnimationClip(tracks={
             "position": _track("position", "vector3", T[:, i, :3, 3]),
             "quaternion": _track("quaternion", "quaternion", _quat_xyzw(T[:, i, :3, :3])),
         }, fps=fps)
@@ -275,12 +284,11 @@ def log_animation(log, model: Model, vis, *, fps: float = DISPLAY_FPS, root: str
                   ("wrench/moment", tool_origin, W[:, 3:], TOOL_MOMENT_STYLE, auto_scale(W[:, 3:]))]
     for path, origin, vec, style, scale in items:
         fr = arrow_frames(origin, vec, scale, style)
-        node = base[path]
-        anim.clips[node.path] = ma.AnimationClip(tracks={
+        anim.clips[_mpath(root, path)] = ma.AnimationClip(tracks={
             "position": _track("position", "vector3", fr["position"]),
             "quaternion": _track("quaternion", "quaternion", fr["quaternion"])}, fps=fps)
         for child in ("shaft", "head"):
-            anim.clips[node[child].path] = ma.AnimationClip(tracks={
+            anim.clips[_mpath(root, path, child)] = ma.AnimationClip(tracks={
                 "position": _track("position", "vector3", fr[f"{child}_position"]),
                 "scale": _track("scale", "vector3", fr[f"{child}_scale"])}, fps=fps)
         arrows[path] = style

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .inspection import Inspection, draw_inspection, inspect_assembly
-from .playback import DISPLAY_FPS, Model, draw_playback, log_animation, model_for, read_sidecar
+from .playback import DISPLAY_FPS, Model, Playback, draw_playback, log_animation, model_for, read_sidecar
 from .publish import publish
 
 
@@ -28,16 +28,12 @@ def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = 
     ``block=True`` returns after Ctrl-C, ``block=False`` returns the running
     :class:`~hiro.viewer.server.MeshcatServer` (call ``close()``).
     ``inspection``: draw this :class:`~hiro.viewer.inspection.Inspection` (from
-    :func:`~hiro.viewer.inspection.inspect_assembly`) instead of computing one from the other
-    arguments. The one drawn is kept as ``show_assembly.last``.
+    :func:`~hiro.viewer.inspection.inspect_assembly`, e.g. to print its numbers first) instead
+    of computing one from the other arguments.
     """
     ins = inspection or inspect_assembly(asm, forces, f_C=f_C, wrench=wrench, ellipsoid=ellipsoid,
                                          force_scale=force_scale)
-    show_assembly.last = ins
     return publish(lambda vis: draw_inspection(vis, asm.world, ins), html=html, block=block, out=out)
-
-
-show_assembly.last: Inspection | None = None
 
 
 def show_connection(tool, assignment, *, html: str | Path | None = None, block: bool = True,
@@ -69,20 +65,14 @@ def load_log(path: str | Path, model: str | None = None) -> tuple[object, Model]
     return log, mdl
 
 
-def show_log(path: str | Path, *, model: str | None = None, fps: float = DISPLAY_FPS,
+def show_log(path_or_playback, *, model: str | None = None, fps: float = DISPLAY_FPS,
              html: str | Path | None = None, block: bool = True, out=None):
-    """Play the ``hiro-log/1`` log at ``path`` back on its model, thinned to ``fps`` frames per
-    second, fingertip forces (and the tool wrench) included. ``html``/``block`` as in
-    :func:`show_assembly`. The :class:`~hiro.viewer.playback.Playback` is kept as
-    ``show_log.last``."""
-    log, mdl = load_log(path, model)
-
-    def draw(vis):
-        pb = log_animation(log, mdl, vis, fps=fps)
-        show_log.last = pb
-        draw_playback(vis, pb)
-
-    return publish(draw, html=html, block=block, out=out)
-
-
-show_log.last = None
+    """Play a ``hiro-log/1`` log back on its model, thinned to ``fps`` frames per second,
+    fingertip forces (and the tool wrench) included. ``path_or_playback``: the log's path, or a
+    :class:`~hiro.viewer.playback.Playback` made by :func:`log_animation` (e.g. to print its
+    ``info`` first). ``html``/``block`` as in :func:`show_assembly`."""
+    pb = path_or_playback
+    if not isinstance(pb, Playback):
+        log, mdl = load_log(pb, model)
+        pb = log_animation(log, mdl, fps=fps)
+    return publish(lambda vis: draw_playback(vis, pb), html=html, block=block, out=out)

@@ -70,12 +70,13 @@ def view_tool(args: argparse.Namespace) -> int:
 
 
 def view_log(args: argparse.Namespace) -> int:
-    from hiro.viewer import show_log
+    from hiro.viewer import load_log, log_animation, show_log
 
-    result = show_log(args.target, model=args.model, fps=args.fps, html=args.html, out=sys.stdout)
-    pb = show_log.last
-    if pb is not None:
-        print("playback: " + ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in pb.info.items()))
+    log, model = load_log(args.target, args.model)
+    pb = log_animation(log, model, fps=args.fps)
+    print("playback: " + ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in pb.info.items()))
+    sys.stdout.flush()
+    result = show_log(pb, html=args.html, out=sys.stdout)
     if args.html:
         print(f"wrote {result}")
     return 0
