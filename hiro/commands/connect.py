@@ -25,8 +25,8 @@ def _run(args) -> int:
         if res.chosen is None:
             print("nothing to view: no finger set works")
         else:
-            from hiro.viewer.connect_view import show_connection
-            show_connection(res, html=args.html)
+            from hiro.viewer.show import show_connection
+            show_connection(args.tool, res.chosen.assignment, html=args.html)
     return 0 if res.chosen is not None else 1
 
 
