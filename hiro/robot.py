@@ -19,14 +19,11 @@ approximation of a rotor that spins at N times the joint rate.
 
 from __future__ import annotations
 
-import math
-import os
-import tempfile
 from pathlib import Path
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from hiro.atomic import write_atomic
 from hiro.params import load_params, value
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
@@ -181,21 +178,6 @@ def urdf_text(params: dict | None = None) -> str:
                    '<material name="magnet"/></visual>\n  </link>\n')
     out.append("</robot>\n")
     return "".join(out)
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def hiro_urdf_path() -> Path:
