@@ -205,7 +205,8 @@ def _mpath(*parts: str) -> MeshcatPath:
 def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "hiro",
                   force_scale: float | None = None) -> Playback:
     """Build the animation of ``log`` on ``model`` (module docstring); nothing is sent yet
-    (:func:`draw_playback` does)."""
+    (:func:`draw_playback` does). Leaves the model's skeletons at the last frame.
+    ``force_scale`` [m/N]: arrow length per newton (default: the longest force 8 cm)."""
     check_log_matches(log, model)
     world, asm = model.world, model.asm
     t = np.asarray(log.t, float)
@@ -224,8 +225,8 @@ def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "h
     tool = tool_skeleton(asm) if asm is not None else None
     tool_logged = tool is not None and id(tool) in per_skel and len(per_skel[id(tool)][1]) == tool.getNumDofs()
     closes_loop = tool is not None and not tool_logged and bool(connected)
-    if closes_loop:
-        from hiro.kinematics import tool_forward_kinematics
+    if tool is not None:
+        from hiro.kinematics import tool_forward_kinematics, tool_wrench
 
     forces = {s: _interp(times, t, np.nan_to_num(y)) for s, y in log.f.items()}
     sensor_body = {s: _find_body(world, s) for s in forces}
@@ -259,8 +260,6 @@ def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "h
             f_world[s][k] = R_ws @ forces[s][k]
             f_origin[s][k] = seat_body[s].getWorldTransform().translation()
         if wrench_ok:
-            from hiro.kinematics import tool_wrench
-
             R_wb = asm.robot.getBodyNode("hand_base").getWorldTransform().rotation()
             f_C = np.concatenate([R_wb.T @ f_world[f"{f}_sensor"][k] for f, _ in asm.pairs])
             w = tool_wrench(asm.D_tool(), f_C)
