@@ -265,6 +265,20 @@ def test_server_is_killed_on_exception():
     assert not _alive(pid)
 
 
+def test_publish_kills_the_server_when_drawing_fails():
+    from hiro.viewer.publish import publish
+
+    pids = []
+
+    def draw(vis):
+        pids.append(vis.window.server_proc.pid)
+        raise ValueError("bad scene")
+
+    with pytest.raises(ValueError):
+        publish(draw, block=False)
+    assert pids and not _alive(pids[0])
+
+
 def test_server_dies_with_a_killed_parent(tmp_path):
     """Even `kill -9` of the viewer process takes the meshcat server with it (PDEATHSIG)."""
     code = ("import sys, time\nfrom hiro.viewer import MeshcatServer\ns = MeshcatServer()\n"
