@@ -45,7 +45,7 @@ def run(args) -> dict:
         t2 = time.perf_counter()
         step_t.append(t1 - t0)
         read_t.append(t2 - t1)
-    assert M.shape == (21, 21) and len(Js) == 5 and Ja.shape == (6, 21) and len(F) == 5 and h.shape == (21,)
+    assert M.shape == (21, 21) and len(Js) == len(Jt) == 5 and Ja.shape == (6, 21) and len(F) == 5 and h.shape == (21,)
     us = 1e6
     return {"tool": args.tool, "ticks": args.ticks,
             "reads_median_us": statistics.median(read_t) * us,

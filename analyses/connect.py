@@ -189,16 +189,14 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
             progress(p + 1, P)
 
     # 2. candidate sets
-    mob_cache: dict[int, MobilityCount] = {}
+    mob_by_set: dict[tuple[str, ...], MobilityCount] = {}
     sets: list[SetResult] = []
     joint_names = [j.name for j in spec.joints]
     origin0 = region.poses[0][:3, 3]
     for n in range(max(2, min_size), min(max_size, len(pool), nc) + 1):
         for fs in itertools.combinations(range(len(pool)), n):
             fnames = [pool[i] for i in fs]
-            if n not in mob_cache:
-                mob_cache[n] = count_mobility(robot, tskel, fnames)
-            mob = count_mobility(robot, tskel, fnames) if n not in mob_cache else mob_cache[n]
+            mob = mob_by_set[tuple(fnames)] = count_mobility(robot, tskel, fnames)
             for cs in itertools.permutations(range(nc), n):
                 sets.append(_evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant,
                                       min_reach, origin0, joint_names, L, spec))
@@ -210,7 +208,7 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
         min_fingers = min(len(s.fingers) for s in ok)
         chosen = max((s for s in ok if len(s.fingers) == min_fingers), key=lambda s: s.pi)
     return ConnectResult(spec.name, str(spec.urdf), spec.k, spec.f_tool, variant, P, sets, chosen,
-                         mob_cache.get(len(chosen.fingers)) if chosen else None, min_fingers,
+                         mob_by_set[tuple(chosen.fingers)] if chosen else None, min_fingers,
                          dict(spec.region), {"alpha": alpha, "beta": beta, "gamma": gamma, "L": L})
 
 
@@ -355,7 +353,7 @@ def format_result(res: ConnectResult, *, all_sets: bool = False) -> str:
     lines.append(f"  PI = {c.pi:.4f} (worst over the region), {c.pi_nominal:.4f} at the nominal pose; "
                  f"W_q = {c.w_q:.4f}; sigma_min(D_tool) = {c.sigma_min:.3g}, cond = {c.cond:.3g}")
     lines.append("  W_A variants at the nominal pose: " + ", ".join(f"{k} = {v:.4g}" for k, v in c.w_a.items()))
-    lines.append(f"  joint angles at the nominal pose [deg]:")
+    lines.append("  joint angles at the nominal pose [deg]:")
     lines.append(f"    {'finger':<8} {'contact':<10} {'j1':>8} {'j2':>8} {'j3':>8}")
     for f, a in c.joint_angles_deg.items():
         lines.append(f"    {f:<8} {c.assignment[f]:<10} {a[0]:8.2f} {a[1]:8.2f} {a[2]:8.2f}")

@@ -71,7 +71,6 @@ def count_mobility(robot, tool_skel, fingers: list[str], loop_dims: list[int] | 
     loop_dims = [BALL_CONSTRAINT_DIM] * len(fingers) if loop_dims is None else list(loop_dims)
     connected = set(fingers)
     groups: dict[str, int] = {}
-    parent_group = {}
 
     def finger_of(body_name: str) -> str | None:
         head = body_name.split("_", 1)[0]

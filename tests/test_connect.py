@@ -1,7 +1,6 @@
 """Connection analysis: selection, rejection reasons, any tool, command line (spec §2-4)."""
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np

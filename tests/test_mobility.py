@@ -1,7 +1,6 @@
 """Mobility counted from the DART model, requirements (2)-(3), the rank check (spec §2)."""
 
 import numpy as np
-import pytest
 
 from hiro.analyses.mobility import BALL_CONSTRAINT_DIM, count_assembly, count_mobility, k_max, min_fingers_for
 from hiro.assembly import assemble

@@ -13,13 +13,12 @@ The server is killed on every way out: normal return, exception, Ctrl-C.
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Callable
 
+from hiro.atomic import write_atomic
 from hiro.errors import HiroInputError
 
 from .server import MeshcatServer
@@ -30,14 +29,7 @@ def write_html(path: str | Path, html: str) -> Path:
     path = Path(path)
     if not path.parent.is_dir():
         raise HiroInputError(f"--html {path}: folder {path.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(html)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, html)
     return path
 
 
