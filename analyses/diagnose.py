@@ -21,7 +21,7 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    It is eligible when ``ΔBIC < −BIC_MARGIN``, the same likelihood change on the **held-out** rows
    is below ``−BIC_MARGIN`` too, the held-out weighted RMS of its joints drops by at least
    :data:`MIN_REDUCTION`, and its parameters are physically plausible. The eligible candidate with
-   the lowest ΔBIC is taken; all chosen causes are then re-fitted jointly; at most one effect of
+   the best **held-out** score ``Σ_j n_ho ln(RSS_j,new/RSS_j,old) + k ln n_ho`` is taken; all chosen causes are then re-fitted jointly; at most one effect of
    each family (friction law, torque offset/spring, position sensor) per place, a better member
    of the family replaces a worse, and a simpler member wins when its held-out RMS is within
    :data:`SIMPLER_TOLERANCE` (3 %) of the best one's (parsimony). The loop stops when nothing is eligible: "no significant
@@ -204,11 +204,16 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
         return out
 
     cur = r
-    for _ in range(max_causes):
+    banned: set[tuple[str, str]] = set()
+    for _ in range(max_causes + 4):
+        if len(chosen) >= max_causes:
+            break
         best = None
         eligible = []
         for cand in cands:
             if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
+                continue
+            if (cand.effect, cand.where) in banned:
                 continue
             fam = _family(cand.effect)
             rival = next((i for i, c in enumerate(chosen) if c.where == cand.where and _family(c.effect) == fam
@@ -229,8 +234,9 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                 continue
             if not _eligible(st, k_extra, len(r) - nf):
                 continue
+            st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, len(r) - nf))
             eligible.append((st, cand, theta, params, rival))
-            if best is None or st["delta_bic"] < best[0]["delta_bic"]:
+            if best is None or st["heldout_score"] < best[0]["heldout_score"]:
                 best = eligible[-1]
         if best is None:
             break
@@ -244,14 +250,25 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                     best = e
         st, cand, theta, params, rival = best
         cause = Cause(cand.effect, cand.where, params, {k: float(v) for k, v in st.items()}, cand=cand, theta=theta)
+        old_rival = chosen[rival] if rival is not None else None
         if rival is not None:
             chosen[rival] = cause
         else:
             chosen.append(cause)
+        cur = refit()
+        bad = [c for c in chosen if not BY_NAME[c.effect].plausible(
+            BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where), ctx, c.where)]
+        if bad:  # the joint refit made a cause implausible: undo this step and never retry it
+            if rival is not None:
+                chosen[rival] = old_rival
+            else:
+                chosen.pop()
+            banned.add((cand.effect, cand.where))
+            cur = refit()
+            continue
         if verbose:
             progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
                      f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
-        cur = refit()
     # backward pass: drop causes that the others make redundant
     changed = True
     while changed and len(chosen) > 1:
@@ -314,18 +331,31 @@ def _signal_rms(replay: Replay, rows: Data, nf: int, r: np.ndarray, fwd: tuple, 
     return out
 
 
-def diagnose(log: str | Path | Log, model: str | Path | None = None, *, progress_on: bool = False,
-             max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES, keep_series: bool = True) -> Diagnosis:
-    """Diagnose one log (see the module docstring). Raises :class:`hiro.errors.HiroInputError` on bad input."""
+def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
+             progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
+             keep_series: bool = True) -> Diagnosis:
+    """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
+    that is the held-out part (instead of the second half of ``log``). Raises
+    :class:`hiro.errors.HiroInputError` on bad input."""
+    from hiro.analyses.replay import concat_logs
+
     t0 = time.perf_counter()
     if not isinstance(log, Log):
         progress(f"reading {log}", progress_on)
         log = read_log(log)
+    log_path = str(log.path)
     setup = resolve_model(log, model)
     nominal = Replay(setup, [s for s in log.sensors if s in log.f])
     check_against_model(log, nominal.skel)
+    split_at = None
+    if heldout is not None:
+        if not isinstance(heldout, Log):
+            progress(f"reading held-out log {heldout}", progress_on)
+            heldout = read_log(heldout)
+        check_against_model(heldout, nominal.skel)
+        log, split_at = concat_logs(log, heldout)
     progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
-    data = prepare(log, nominal.joints, max_rows=max_rows)
+    data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
     rows_idx = np.concatenate([data.fit, data.held])
     rows = data.take(rows_idx)
     nf = len(data.fit)
@@ -348,7 +378,10 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, progress
             if len(c.cols):
                 cands.append(c)
     progress(f"{len(cands)} candidates; selecting", progress_on)
-    causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
+    if data.passive:
+        causes = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
+    else:
+        causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
     # ---- extended model and replays
     extended = Replay(setup, nominal.sensors)
     for c in causes:
@@ -368,6 +401,16 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, progress
         nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
     # per-cause gain on its joints (held-out, tau) and headline gain
     for c in causes:
+        if data.passive:
+            from hiro.analyses.output_error import forward_error
+
+            others = [(o.effect, o.where, o.params) for o in causes if o is not c]
+            e_wo, n_ho = forward_error(setup, nominal.sensors, data, others, "held")
+            e_all, _ = forward_error(setup, nominal.sensors, data, others + [(c.effect, c.where, c.params)], "held")
+            b, a = math.sqrt(e_wo / n_ho), math.sqrt(e_all / n_ho)
+            c.gain = {"signal": "q_forward", "given": "the other causes", "heldout_rms_before": b,
+                      "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
+            continue
         cols = c.cand.cols
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
         c.gain = {"signal": "tau", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
@@ -393,7 +436,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, progress
         if data.passive:
             series["sim_nom"] = _forward_traj(nominal, data)
             series["sim_ext"] = _forward_traj(extended, data)
-    diag = Diagnosis(str(log.path), setup.name, list(nominal.joints), nom, causes,
+    if heldout is not None:
+        info["heldout_log"] = str(heldout.path)
+    diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,
                      {"model": _extended_summary(causes), **ext}, gain, info, series)
     info["seconds"] = time.perf_counter() - t0
     return diag
@@ -423,3 +468,31 @@ def _own_joints(replay: Replay) -> dict[str, list[int]]:
         others = set().union(*[anc[o] for o in replay.sensors if o != s]) if len(replay.sensors) > 1 else set()
         out[s] = sorted(anc[s] - others)
     return out
+
+
+def _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, verbose) -> list[Cause]:
+    """Output-error selection for passive logs (:mod:`hiro.analyses.output_error`)."""
+    from hiro.analyses.output_error import select_passive
+
+    fitter = _Fitter(r, nf, sigma)
+    n_dof = r.shape[1]
+
+    def id_fit_set(sub, rss: bool = False):
+        thetas = fitter.solve(list(sub))
+        if rss:
+            new = r[:nf] - fitter.contribution(sub[0], thetas[0], n_dof)[:nf]
+            return float(np.sum((new / sigma) ** 2))
+        out = []
+        for cand, th in zip(sub, thetas):
+            etype = BY_NAME[cand.effect]
+            p = etype.params(th, cand.hyper, ctx, cand.where)
+            if not (all(np.isfinite(v) for v in p.values() if isinstance(v, float)) and etype.plausible(p, ctx, cand.where)):
+                return None
+            out.append(p)
+        return out
+
+    found = select_passive(setup, nominal.sensors, data, cands, id_fit_set, ctx, bic_margin=BIC_MARGIN,
+                           min_reduction=MIN_REDUCTION, max_causes=max_causes, families=FAMILIES, verbose=verbose)
+    by_key = {(c.effect, c.where): c for c in cands}
+    return [Cause(f["effect"], f["where"], f["params"], f["evidence"], cand=by_key.get((f["effect"], f["where"])))
+            for f in found]

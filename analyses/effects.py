@@ -271,7 +271,10 @@ class Spring(EffectType):
         return {"k": k, "q_0": float(-theta[1] / k) if k != 0 else 0.0}
 
     def plausible(self, p, ctx, where):
-        return p["k"] != 0
+        # a spring or an elastic preload stiffens (k > 0); a softening τ(q) about the working point
+        # is what a missing inertia looks like at one frequency (armature), or a counterweight
+        # (a mass error)
+        return p["k"] > 0
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -336,6 +339,10 @@ class MassError(EffectType):
     def candidates(self, ctx):
         sk = ctx.replay.skel
         out = []
+        if not np.any(ctx.rows.tau):
+            # passive data (τ ≡ 0) are homogeneous in the inertial parameters: scaling a mass is
+            # indistinguishable from scaling the whole dynamics, so a mass error is not identifiable
+            return out
         for j in sorted(ctx.screen_cols):
             link = _child_link(sk, ctx.replay.joints[j])
             body = sk.getBodyNode(link)

@@ -10,15 +10,18 @@ it acts on the robot (as ``−F``) at the origin of its *application link*: ``<f
 sphere centre) for HIRO's ``<finger>_sensor``, otherwise the sensor link itself.
 
 **Filtering (documented choice).** Positions are smoothed and differentiated with a Savitzky-Golay
-filter (cubic, window :data:`SG_WINDOW_S` = 0.05 s, at least 7 samples) on the uniform time grid of
+filter (cubic, window :data:`SG_WINDOW_S` = 0.05 s but at least 21 samples, i.e. 0.105 s at
+200 Hz) on the uniform time grid of
 the log (an irregular log is first interpolated linearly onto its median step): ``q̂, q̇̂, q̈̂``.
 The ``dq`` column is not used for the dynamics (it is often a differently filtered or quantised
 estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter applied to ``τ``.
 
 **Rows.** Only rows where every joint torque is known (not empty) and that lie in the sidecar
-``segments`` (all rows when absent) are analysed; at most :data:`MAX_ROWS` rows per part, evenly
-strided. The rows are split into a *fit* part and a *held-out* part at the time where half of the
-motion ``∫ Σ_j |q̇_j| dt`` has passed (so a decaying free swing is split into two informative parts).
+``segments`` (all rows when absent) are analysed; rows where every joint is at rest
+(``|q̇| <`` :data:`V_STILL` = 0.01 rad/s: static friction holds any torque there) are left out of
+the fits; at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
+a *fit* part and a *held-out* part with half of the moving rows each (so a decaying free swing is
+split into two informative parts); the forward replay of the held-out part runs to the end.
 
 **Inverse dynamics (replay a).** ``τ_ID = M(q) q̈ + h(q, q̇) + D q̇ + Σ_s J_sᵀ R_s F_s`` [N·m], shape
 (n_rows, n_dof), from ``skeleton.computeInverseDynamics`` with the measured sensor forces as
@@ -50,9 +53,11 @@ from hiro.logfile import Log
 
 SG_WINDOW_S = 0.05
 SG_ORDER = 3
+SG_MIN_SAMPLES = 21
 MAX_ROWS = 3000
 WINDOW_S = 0.25
 MAX_FORWARD_S = 8.0
+V_STILL = 0.01
 
 BUILTIN = {
     "hiro3": "HIRO III alone (hiro/data/hiro3.urdf)",
@@ -102,9 +107,14 @@ def resolve_model(log: Log, override: str | Path | None = None) -> Setup:
     return Setup(p.stem, p)
 
 
+def sg_window(dt: float) -> int:
+    """Savitzky-Golay window [samples]: :data:`SG_WINDOW_S`, at least :data:`SG_MIN_SAMPLES`, odd."""
+    return max(SG_MIN_SAMPLES, int(round(SG_WINDOW_S / dt))) | 1
+
+
 def _sg(x: np.ndarray, dt: float, deriv: int) -> np.ndarray:
     n = len(x)
-    w = max(7, int(round(SG_WINDOW_S / dt)) | 1)
+    w = sg_window(dt)
     if n < w:
         w = n if n % 2 else n - 1
     if w <= SG_ORDER:
@@ -154,8 +164,32 @@ class Data:
                     self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split)
 
 
-def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS) -> Data:
-    """Select, resample, filter and split the log (see the module docstring)."""
+GAP_S = 1.0
+
+
+def concat_logs(fit: Log, held: Log) -> tuple[Log, float]:
+    """One log of two experiments: ``held`` follows ``fit`` after a gap of :data:`GAP_S` [s].
+
+    Returns the combined log and the split time (the first time of ``held``); forward replays
+    restart at the gap, so each experiment is simulated from its own measured initial state.
+    """
+    shift = float(fit.t[-1] - held.t[0] + GAP_S)
+    cat = lambda a, b: {k: np.concatenate([a[k], b[k]]) for k in a if k in b}  # noqa: E731
+    segs = []
+    for lg, dt in ((fit, 0.0), (held, shift)):
+        s = lg.sidecar.get("segments") or [{"name": "all", "t0": float(lg.t[0]), "t1": float(lg.t[-1])}]
+        segs += [{"name": x.get("name", ""), "t0": float(x.get("t0", lg.t[0])) + dt,
+                  "t1": float(x.get("t1", lg.t[-1])) + dt} for x in s]
+    side = dict(fit.sidecar)
+    side["segments"] = segs
+    log = Log(np.concatenate([fit.t, held.t + shift]), cat(fit.q, held.q), cat(fit.dq, held.dq),
+              cat(fit.tau, held.tau), cat(fit.qd, held.qd), cat(fit.f, held.f), cat(fit.fd, held.fd), side, fit.path)
+    return log, float(held.t[0] + shift)
+
+
+def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: float | None = None) -> Data:
+    """Select, resample, filter and split the log (see the module docstring); ``split_at`` [s]
+    fixes the split time (a held-out experiment appended by :func:`concat_logs`)."""
     missing = [j for j in joints if j not in log.q]
     if missing:
         raise HiroInputError(f"{log.path}: column q:{missing[0]}: missing (the model has joint {missing[0]!r}; "
@@ -179,6 +213,9 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS) -> Data:
         F = {s: np.column_stack([np.interp(tg, t, v[:, a]) for a in range(3)]) for s, v in F.items()}
         t = tg
     mask = np.isfinite(TAU).all(axis=1)
+    if len(t) > 1:  # never differentiate across a gap in time (two experiments)
+        gap = np.flatnonzero(np.diff(t) > 1.5 * dt)
+        mask[gap] = False
     for v in F.values():
         mask &= np.isfinite(v).all(axis=1)
     segs = log.sidecar.get("segments")
@@ -201,15 +238,19 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS) -> Data:
     tt, tau = t[idx], TAU[idx]
     Fi = {s: v[idx] for s, v in F.items()}
     # edges of each run are poorly differentiated: drop a half window at both ends
-    half = max(3, int(round(SG_WINDOW_S / dt)) // 2)
+    half = sg_window(dt) // 2
     keep = np.ones(len(idx), bool)
     pos = 0
     for a, b in runs:
         keep[pos:pos + half] = False
         keep[pos + b - a - half:pos + b - a] = False
         pos += b - a
-    motion = np.cumsum(np.abs(dq).sum(axis=1) * keep)
-    split = int(np.searchsorted(motion, 0.5 * motion[-1])) if motion[-1] > 0 else len(idx) // 2
+    speed = np.abs(dq).max(axis=1)
+    moving = keep & (speed > V_STILL)
+    if moving.sum() >= 20:
+        keep = moving  # at rest, friction holds any torque in [−f_s, f_s]: nothing to fit there
+    motion = np.cumsum(keep)
+    split = int(np.searchsorted(motion, 0.5 * motion[-1])) if split_at is None else int(np.searchsorted(tt, split_at))
     rows = np.flatnonzero(keep)
     fit_rows, held_rows = rows[rows < split], rows[rows >= split]
     if len(fit_rows) < 10 or len(held_rows) < 10:

@@ -1,0 +1,220 @@
+"""Output-error identification for passive logs (every analysed torque zero: a free swing).
+
+On a free swing the inverse-dynamics residual is a poor judge: it needs ``q̈`` from quantised
+positions, and friction at rest is undetermined. What the data say best is the *motion*: the
+decay, the period, where the swing stops. So for passive logs the causes are chosen and fitted on
+the **forward-simulation error** (replay b) instead::
+
+    E(θ) = Σ_{rows of the part} ‖q_sim(t; θ) − q̂(t)‖²          [rad²]
+
+``q_sim`` is DART's ``World.step`` from the measured state at the start of the part, with the
+candidate effects applied to the model (:meth:`hiro.analyses.effects.EffectType.apply`).
+
+Selection: effects act together on a swing (inertia sets the period, friction the decay, an
+offset where it stops), so one at a time they can each look wrong; hence sets are compared:
+
+1. for every set of at most ``MAX_SUBSET`` candidates (one per family and place; greedy forward
+   when there are more than ``MAX_SUBSETS`` sets) the parameters are the joint weighted
+   least-squares estimate on the inverse-dynamics residual of the fit rows (cheap, and good when
+   the fit part holds a whole swing); the set is scored by the forward-simulation error of the fit
+   part, ``ΔBIC = n_fit ln(E/E_nominal) + k ln n_fit``; the lowest wins if below ``−BIC_MARGIN``;
+2. *backward on the held-out part*: the cause whose removal (the others re-estimated) raises the
+   held-out RMS error least is dropped while that rise is below ``MIN_REDUCTION`` (5 %);
+3. no cause at all unless the set lowers the held-out RMS error by ``MIN_REDUCTION``.
+
+(The samples of a simulated trajectory are correlated, so the BIC is a ranking device; the
+held-out part decides.)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+from scipy.optimize import minimize
+
+from hiro.analyses.effects import BY_NAME
+from hiro.analyses.replay import Data, Replay, Setup, progress
+
+FIXED_KEYS = {"q_mean", "tau_eps", "mass_nominal"}
+MAX_SUBSET = 4
+MAX_SUBSETS = 400
+#: effects that can act in a passive forward simulation (not sensor/timing models of inputs)
+PASSIVE_EFFECTS = ("coulomb_friction", "viscous_friction", "armature", "torque_offset", "encoder_offset",
+                   "stribeck_friction", "friction_asymmetry", "position_dependent_friction",
+                   "position_dependent_torque")
+
+
+def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str, dict]], part: str) -> tuple[float, int]:
+    """``(E, n)``: summed squared forward-simulation error [rad²] over ``part`` and its sample count."""
+    rp = Replay(setup, sensors)
+    for effect, where, params in causes:
+        BY_NAME[effect].apply(rp, where, params, data)
+    _, e = rp.forward(data, part)
+    if len(e) == 0 or not np.isfinite(e).all():
+        return float("inf"), max(1, len(e))
+    return float(np.sum(e * e)), len(e)
+
+
+def _free(params: dict) -> list[str]:
+    return [k for k, v in params.items() if k not in FIXED_KEYS and isinstance(v, float)]
+
+
+def _optimise(setup, sensors, data, fixed, effect, where, p0: dict, ctx, max_iter: int = 40) -> tuple[dict, float]:
+    keys = _free(p0)
+    x0 = np.array([p0[k] for k in keys], float)
+    scale = np.where(np.abs(x0) > 0, np.abs(x0), 1e-3)
+    etype = BY_NAME[effect]
+
+    def unpack(x):
+        p = dict(p0)
+        p.update({k: float(v) for k, v in zip(keys, x * scale)})
+        return p
+
+    def cost(x):
+        p = unpack(x)
+        if not etype.plausible(p, ctx, where):
+            return 1e6
+        return forward_error(setup, sensors, data, fixed + [(effect, where, p)], "fit")[0]
+
+    res = minimize(cost, np.ones_like(x0), method="Nelder-Mead",
+                   options={"maxiter": max_iter * len(keys), "xatol": 1e-3, "fatol": 1e-10})
+    return unpack(res.x), float(res.fun)
+
+
+def _refine_all(setup, sensors, data, chosen: list[list], ctx, max_iter: int = 60) -> None:
+    """Joint Nelder-Mead refinement of every chosen cause's free parameters (in place)."""
+    layout = [(i, k) for i, c in enumerate(chosen) for k in _free(c[2])]
+    if not layout:
+        return
+    x0 = np.array([chosen[i][2][k] for i, k in layout])
+    scale = np.where(np.abs(x0) > 0, np.abs(x0), 1e-3)
+
+    def build(x):
+        out = [[c[0], c[1], dict(c[2])] for c in chosen]
+        for (i, k), v in zip(layout, x * scale):
+            out[i][2][k] = float(v)
+        return out
+
+    def cost(x):
+        cs = build(x)
+        if not all(BY_NAME[e].plausible(p, ctx, w) for e, w, p in cs):
+            return 1e6
+        return forward_error(setup, sensors, data, [tuple(c) for c in cs], "fit")[0]
+
+    res = minimize(cost, np.ones_like(x0), method="Nelder-Mead",
+                   options={"maxiter": max_iter * len(layout), "xatol": 1e-3, "fatol": 1e-10})
+    if res.fun <= cost(np.ones_like(x0)):
+        for c, new in zip(chosen, build(res.x)):
+            c[2] = new[2]
+
+
+def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, ctx, *,
+                   bic_margin: float, min_reduction: float, max_causes: int, families: dict,
+                   verbose: bool = False) -> list[dict]:
+    """Output-error selection (module docstring). ``id_candidates``: the inverse-dynamics candidates;
+    ``id_fit_set(cands) -> [params] | None``: their joint least-squares parameters on the fit rows
+    (``None`` when one is implausible). Returns ``[{effect, where, params, evidence}]``."""
+    def family(e):
+        return next((f for f, m in families.items() if e in m), e)
+
+    def err(cs, part):
+        return forward_error(setup, sensors, data, [tuple(c) for c in cs], part)
+
+    # one candidate per (effect, place); for a grid hyper-parameter keep the best single ID fit
+    pool: dict[tuple[str, str], object] = {}
+    for c in id_candidates:
+        if c.effect not in PASSIVE_EFFECTS:
+            continue
+        key = (c.effect, c.where)
+        if key not in pool or _id_rss(id_fit_set, c) < _id_rss(id_fit_set, pool[key]):
+            pool[key] = c
+    pool_l = list(pool.values())
+    e0_fit, n_fit = err([], "fit")
+    e0_ho, n_ho = err([], "held")
+    kmax = min(max_causes, MAX_SUBSET)
+
+    def valid(sub):
+        keys = [(family(c.effect), c.where) for c in sub]
+        return len(set(keys)) == len(keys)
+
+    def evaluate(sub):
+        ps = id_fit_set(list(sub))
+        if ps is None:
+            return None
+        cs = [(c.effect, c.where, p) for c, p in zip(sub, ps)]
+        e, _ = err(cs, "fit")
+        if not math.isfinite(e):
+            return None
+        k = sum(len(_free(p)) for p in ps)
+        return n_fit * math.log(max(e, 1e-300) / e0_fit) + k * math.log(n_fit), cs
+
+    n_sub = sum(math.comb(len(pool_l), k) for k in range(1, kmax + 1))
+    best = (0.0, [])
+    if n_sub <= MAX_SUBSETS:
+        for k in range(1, kmax + 1):
+            for sub in itertools.combinations(pool_l, k):
+                if not valid(sub):
+                    continue
+                res = evaluate(sub)
+                if res is not None and res[0] < best[0] - (bic_margin if not best[1] else 0.0):
+                    best = res
+    else:  # greedy forward with joint least-squares re-estimation
+        chosen: list = []
+        for _ in range(max_causes):
+            step = None
+            for c in pool_l:
+                if c in chosen or not valid(chosen + [c]):
+                    continue
+                res = evaluate(chosen + [c])
+                if res is not None and res[0] < best[0] - bic_margin and (step is None or res[0] < step[0][0]):
+                    step = (res, c)
+            if step is None:
+                break
+            best = step[0]
+            chosen.append(step[1])
+    chosen_cs = [list(c) for c in best[1]]
+    sub_by_key = {(c.effect, c.where): c for c in pool_l}
+    if verbose:
+        progress(f"  output error: best set on the fit part {[c[0] for c in chosen_cs]} (ΔBIC {best[0]:.1f})", True)
+
+    def refit(cs):
+        ps = id_fit_set([sub_by_key[(c[0], c[1])] for c in cs])
+        return cs if ps is None else [[c[0], c[1], p] for c, p in zip(cs, ps)]
+
+    # backward, on the held-out part: drop a cause whose removal costs less than min_reduction
+    while chosen_cs:
+        e_all, _ = err(chosen_cs, "held")
+        worst = None
+        for i in range(len(chosen_cs)):
+            e_wo, _ = err(refit(chosen_cs[:i] + chosen_cs[i + 1:]), "held")
+            gain = 1 - math.sqrt(e_all / e_wo) if e_wo > 0 else 0.0
+            if worst is None or gain < worst[0]:
+                worst = (gain, i)
+        if worst[0] >= min_reduction:
+            break
+        if verbose:
+            progress(f"  dropped {chosen_cs[worst[1]][0]} (held-out gain {100 * worst[0]:.1f} %)", True)
+        chosen_cs = refit(chosen_cs[:worst[1]] + chosen_cs[worst[1] + 1:])
+    e_all, _ = err(chosen_cs, "held")
+    if chosen_cs and 1 - math.sqrt(e_all / e0_ho) < min_reduction:
+        chosen_cs = []
+    out = []
+    f_all, _ = err(chosen_cs, "fit")
+    for i, c in enumerate(chosen_cs):
+        rest = refit(chosen_cs[:i] + chosen_cs[i + 1:])
+        e_wo, _ = err(rest, "held")
+        f_wo, _ = err(rest, "fit")
+        k = len(_free(c[2]))
+        ev = {"criterion": "forward-simulation error (output error)",
+              "delta_bic": n_fit * math.log(max(f_all, 1e-300) / f_wo) + k * math.log(n_fit),
+              "heldout_delta_loglik": n_ho * math.log(max(e_all, 1e-300) / e_wo),
+              "heldout_reduction": 1 - math.sqrt(e_all / e_wo)}
+        out.append({"effect": c[0], "where": c[1], "params": c[2], "evidence": ev})
+    return out
+
+
+def _id_rss(id_fit_set, cand) -> float:
+    ps = id_fit_set([cand], rss=True)
+    return float("inf") if ps is None else ps
