@@ -20,7 +20,8 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
 
    It is eligible when ``ΔBIC < −BIC_MARGIN``, the same likelihood change on the **held-out** rows
    is below ``−BIC_MARGIN`` too, the held-out weighted RMS of its joints drops by at least
-   :data:`MIN_REDUCTION`, and its parameters are physically plausible. The eligible candidate with
+   :data:`MIN_REDUCTION`, its contribution reaches :data:`MIN_SNR` (1.5) times the noise on
+   at least one joint, and its parameters are physically plausible. The eligible candidate with
    the best **held-out** score ``Σ_j n_ho ln(RSS_j,new/RSS_j,old) + k ln n_ho`` is taken; all chosen causes are then re-fitted jointly; at most one effect of
    each family (friction law, torque offset/spring, position sensor) per place, a better member
    of the family replaces a worse, and a simpler member wins when its held-out RMS is within
@@ -32,7 +33,8 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    replayed again (inverse dynamics and forward simulation).
 6. **Gain**: held-out RMS before/after. The headline signal is the forward-simulated position
    [rad] when every analysed torque is zero (a passive free swing), else the joint torque [N·m] on
-   the joints the causes touch (all joints when there is no cause).
+   the joints where a cause shows (its contribution reaches the joint's noise; all joints when
+   there is no cause).
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from hiro.analyses.effects import BY_NAME, LIBRARY, Candidate, Context
-from hiro.analyses.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms
+from hiro.analyses.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
 from hiro.logfile import Log, check_against_model, read_log
 
 FORMAT = "hiro-diagnosis/1"
@@ -55,6 +57,7 @@ MIN_REDUCTION = 0.05
 SCREEN_RATIO = 1.25
 MAX_CAUSES = 4
 SIMPLER_TOLERANCE = 0.03
+MIN_SNR = 1.5
 FAMILIES = {
     "friction": {"coulomb_friction", "stribeck_friction", "position_dependent_friction", "friction_asymmetry",
                  "load_dependent_friction"},
@@ -81,6 +84,7 @@ class Cause:
     gain: dict = field(default_factory=dict)
     cand: Candidate | None = None
     theta: np.ndarray | None = None
+    visible: np.ndarray | None = None
 
     def to_json(self) -> dict:
         return {"effect": self.effect, "where": self.where, "params": self.params, "evidence": self.evidence,
@@ -171,6 +175,17 @@ def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigm
     return {"delta_bic": d_fit + k * math.log(nf), "heldout_delta_loglik": d_ho, "heldout_reduction": red}
 
 
+def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
+    """Largest per-joint RMS of a cause's contribution in units of that joint's noise."""
+    return float(np.max(np.sqrt(np.mean(contrib ** 2, axis=0)) / sigma))
+
+
+def visible_columns(contrib: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Joints where a contribution's RMS reaches the joint's noise (where a cause shows)."""
+    v = np.flatnonzero(np.sqrt(np.mean(contrib ** 2, axis=0)) >= sigma)
+    return v if len(v) else np.array([int(np.argmax(np.sqrt(np.mean(contrib ** 2, axis=0)) / sigma))])
+
+
 def _eligible(st: dict, k: int, nh: int) -> bool:
     return (st["delta_bic"] < -BIC_MARGIN and st["heldout_delta_loglik"] < -BIC_MARGIN
             and st["heldout_reduction"] >= MIN_REDUCTION)
@@ -227,9 +242,13 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                 continue
             if not etype.plausible(params, ctx, cand.where):
                 continue
-            new = base - fitter.contribution(cand, theta, n_dof)
+            contrib = fitter.contribution(cand, theta, n_dof)
+            new = base - contrib
             ref = cur if rival is not None else base
             st = _stats(ref, new, cand.cols, nf, sigma, k_extra)
+            st["snr"] = _snr(contrib[:nf], sigma)
+            if st["snr"] < MIN_SNR:
+                continue
             if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
                 continue
             if not _eligible(st, k_extra, len(r) - nf):
@@ -288,8 +307,9 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
         without = residual_without(i)
         st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
         c.evidence.update({k: float(v) for k, v in st.items()})
-        contrib = fitter.contribution(c.cand, c.theta, n_dof)[:nf][:, c.cand.cols]
-        c.evidence["snr"] = float(rms(contrib) / rms(sigma[c.cand.cols]))
+        contrib = fitter.contribution(c.cand, c.theta, n_dof)
+        c.evidence["snr"] = _snr(contrib[:nf], sigma)
+        c.visible = visible_columns(contrib[:nf], sigma)
     return chosen
 
 
@@ -411,22 +431,22 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
             c.gain = {"signal": "q_forward", "given": "the other causes", "heldout_rms_before": b,
                       "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
             continue
-        cols = c.cand.cols
+        cols = c.visible
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
-        c.gain = {"signal": "tau", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
+        c.gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
                   "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
     if data.passive and len(f_nom[1]):
         b, a = float(rms(f_nom[1])), float(rms(f_ext[1]))
         gain = {"signal": "q_forward", "unit": "rad", "joints": list(nominal.joints)}
     else:
-        cols = sorted({int(i) for c in causes for i in c.cand.cols}) or list(range(n_dof))
+        cols = sorted({int(i) for c in causes for i in c.visible}) or list(range(n_dof))
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
         gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols]}
     gain.update({"heldout_rms_before": b, "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0})
     info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf), "t_split": data.t_split,
             "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
             "candidates": len(cands), "seconds": time.perf_counter() - t0,
-            "filter": f"Savitzky-Golay cubic, {0.05:g} s window",
+            "filter": f"Savitzky-Golay cubic, window {sg_window(data.dt)} samples ({sg_window(data.dt) * data.dt:.3g} s)",
             "criteria": {"bic_margin": BIC_MARGIN, "min_heldout_reduction": MIN_REDUCTION}}
     series = {}
     if keep_series:

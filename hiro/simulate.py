@@ -23,9 +23,14 @@ limits of the explicit step (uniform high gains diverge on the light wrist and f
 ``shared/notes/dart.md``). Because the torque is explicit, it is exactly what acts: constraint
 forces (joint friction, joint limits, the tool's loop closures) are not mixed into it, and
 ``M(q_k)(q̇_{k+1} − q̇_k)/Δt + h(q_k, q̇_k) + D q̇_{k+1} = τ_k + J_cᵀ λ`` (``D`` the URDF damping).
-Row ``k`` of the log holds ``t_k, q_k, q̇_k`` and ``τ = ½(τ_{k−1} + τ_k)``, the torque centred on
-``t_k`` (consistent with central differences of ``q̇``). ``qd`` is ``q_ref``. The fingertip sensors
-log :meth:`hiro.assembly.Assembly.sensor_forces` [N, sensor frame].
+Row ``k`` of the log holds ``t_k, q_k, q̇_k`` and ``τ_k``, the torque that acts from ``t_k`` to
+``t_{k+1}``. DART's step is semi-implicit (``q_{k+1} = q_k + Δt q̇_{k+1}``), so the central second
+difference of the logged positions at ``t_k`` is exactly ``(q̇_{k+1} − q̇_k)/Δt``, the acceleration
+that ``τ_k`` produced: torque and position-derived acceleration are aligned (averaging
+``τ_{k−1}, τ_k`` instead would misalign them by half a step and look like a viscous friction
+``M ω² Δt / 2``). ``qd`` is ``q_ref``. The fingertip sensors log
+:meth:`hiro.assembly.Assembly.sensor_forces` [N, sensor frame] read after the step ``k → k+1``
+(the force that acted during it), aligned with ``τ_k`` the same way.
 
 ``plant`` lets the hidden-effect generator change the simulated device without the log saying so:
 a callable ``plant(skeleton)`` applied before the run, and/or ``extra_torque(q, dq) -> (n_dof,)``
@@ -102,13 +107,9 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
     """
     from hiro.assembly import assemble
 
-    if not duration > 0 or not math.isfinite(duration):
-        raise HiroInputError(f"--duration must be > 0 s, got {duration}")
-    if not dt > 0:
-        raise HiroInputError(f"time step must be > 0, got {dt}")
-    rng = np.random.default_rng(seed)
+    _check(duration, dt)
     asm = assemble(tool, fingers, time_step=dt, lock_unused=False)
-    sk, world = asm.robot, asm.world
+    sk = asm.robot
     n = sk.getNumDofs()
     names = [sk.getDof(i).getName() for i in range(n)]
     lo = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(n)])
@@ -127,6 +128,63 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
         finger = nm.split("_")[0]
         want = 0.25 if is_arm[i] else (0.04 if finger in held else 0.35)
         amp[i] = max(0.0, min(want, room))
+    sensors = [f"{f}_sensor" for f in FINGERS]
+    model = "hiro3" if tool is None else f"hiro3+{tool}"
+    log = _run(sk, asm.world, q0, amp, duration, seed, dt, plant, progress,
+               lambda: [asm.sensor_forces()[s] for s in sensors], sensors)
+    log.sidecar.update({
+        "model": model,
+        "source": f"hiro simulate excitation --seed {seed} --duration {duration:g}" + (f" --tool {tool}" if tool else ""),
+    })
+    if tool is not None:
+        log.sidecar["fingers"] = dict(asm.assignment)
+        log.sidecar["loop_error_m"] = float(asm.loop_error())
+    return log
+
+
+def simulate_model_excitation(urdf, duration: float, seed: int = 0, *, model_name: str | None = None,
+                              amplitude: float = 0.5, dt: float = 1e-3, plant: Plant | None = None,
+                              progress: bool = False) -> Log:
+    """The same experiment on any URDF (root welded, every DOF excited by ``amplitude`` [rad] around
+    the middle of its range, or around 0 when unlimited); no sensors. ``model_name`` goes into the
+    sidecar (default: the URDF path)."""
+    import dartpy as dart
+
+    from hiro.model import load_skeleton
+
+    _check(duration, dt)
+    sk = load_skeleton(urdf)
+    world = dart.simulation.World()
+    world.setTimeStep(dt)
+    world.setGravity(np.array([0.0, 0.0, -9.81]))
+    world.addSkeleton(sk)
+    n = sk.getNumDofs()
+    q0 = np.zeros(n)
+    amp = np.full(n, float(amplitude))
+    for i in range(n):
+        lo, hi = sk.getDof(i).getPositionLowerLimit(), sk.getDof(i).getPositionUpperLimit()
+        if math.isfinite(lo) and math.isfinite(hi):
+            q0[i] = 0.5 * (lo + hi)
+            amp[i] = min(amplitude, 0.4 * (hi - lo))
+    sk.setPositions(q0)
+    log = _run(sk, world, q0, amp, duration, seed, dt, plant, progress, None, [])
+    log.sidecar.update({"model": model_name or str(urdf),
+                        "source": f"hiro.simulate.simulate_model_excitation({urdf}, seed={seed}, duration={duration:g})"})
+    return log
+
+
+def _check(duration, dt):
+    if not duration > 0 or not math.isfinite(duration):
+        raise HiroInputError(f"--duration must be > 0 s, got {duration}")
+    if not dt > 0:
+        raise HiroInputError(f"time step must be > 0, got {dt}")
+
+
+def _run(sk, world, q0, amp, duration, seed, dt, plant, progress, read_sensors, sensors) -> Log:
+    """The control loop of the experiment (module docstring) on skeleton ``sk`` in ``world``."""
+    rng = np.random.default_rng(seed)
+    n = sk.getNumDofs()
+    names = [sk.getDof(i).getName() for i in range(n)]
     freqs, phases, w = multisine(rng, n)
     inertia = np.diag(np.asarray(sk.getMassMatrix())).copy()
     k_c = inertia * OMEGA ** 2
@@ -134,13 +192,12 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
     if plant is not None and plant.modify is not None:
         plant.modify(sk)
     steps = int(round(duration / dt))
-    sensors = [f"{f}_sensor" for f in FINGERS]
     T = np.arange(steps + 1) * dt
     Q = np.empty((steps + 1, n)); V = np.empty((steps + 1, n)); TAU = np.empty((steps + 1, n))
     QD = np.empty((steps + 1, n)); F = np.empty((steps + 1, len(sensors), 3))
     Q[0], V[0] = sk.getPositions(), sk.getVelocities()
-    sf = asm.sensor_forces()
-    F[0] = [sf[s] for s in sensors]
+    if read_sensors:
+        F[0] = read_sensors()
     every = max(1, steps // 50)
     for k in range(steps):
         qr, dqr = reference(T[k], q0, amp, freqs, phases, w)
@@ -150,29 +207,25 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
         sk.setForces(TAU[k] + extra)
         world.step()
         Q[k + 1], V[k + 1] = sk.getPositions(), sk.getVelocities()
-        sf = asm.sensor_forces()
-        F[k + 1] = [sf[s] for s in sensors]
+        if read_sensors:
+            F[k + 1] = read_sensors()
         if k % every == 0:
             _progress(k / steps, progress)
     _progress(1.0, progress)
     QD[steps] = reference(T[steps], q0, amp, freqs, phases, w)[0]
     TAU[steps] = TAU[steps - 1]
-    tau_c = TAU.copy()
-    tau_c[1:] = 0.5 * (TAU[1:] + TAU[:-1])
+    tau_c = TAU
+    if read_sensors:  # F[k+1] is what acted during step k: align it with τ_k
+        F[:-1] = F[1:].copy()
     if not np.isfinite(Q).all():
         raise RuntimeError("excitation simulation diverged (non-finite joint positions)")
-    model = "hiro3" if tool is None else f"hiro3+{tool}"
     side = {
-        "model": model,
         "gravity": [0.0, 0.0, -9.81],
-        "source": f"hiro simulate excitation --seed {seed} --duration {duration:g}" + (f" --tool {tool}" if tool else ""),
         "excitation": {"seed": seed, "dt": dt, "band_hz": [F_MIN, F_MAX], "sines_per_joint": N_SINES,
-                       "bandwidth_hz": OMEGA / (2 * math.pi), "damping_ratio": ZETA, "amplitude_rad": dict(zip(names, amp.round(6).tolist()))},
+                       "bandwidth_hz": OMEGA / (2 * math.pi), "damping_ratio": ZETA,
+                       "amplitude_rad": dict(zip(names, amp.round(6).tolist()))},
         "notes": "simulated: tau is the explicit joint-space controller torque, centred on t (see hiro.simulate)",
     }
-    if tool is not None:
-        side["fingers"] = dict(asm.assignment)
-        side["loop_error_m"] = float(asm.loop_error())
     return Log(t=T, q={nm: Q[:, i] for i, nm in enumerate(names)}, dq={nm: V[:, i] for i, nm in enumerate(names)},
                tau={nm: tau_c[:, i] for i, nm in enumerate(names)}, qd={nm: QD[:, i] for i, nm in enumerate(names)},
                f={s: F[:, i] for i, s in enumerate(sensors)}, sidecar=side)

@@ -24,7 +24,7 @@ def test_same_seed_same_log_and_every_joint_moves(tmp_path):
 
 
 def test_logged_torque_matches_dart_inverse_dynamics():
-    """M(q) q̈ + h(q, q̇) + D q̇ = τ on the logged data (central differences), to machine-ish precision."""
+    """M(q_k)(q̇_{k+1} − q̇_k)/Δt + h(q_k, q̇_k) + D q̇_{k+1} = τ_k on the logged data (no constraint acts)."""
     log = simulate_excitation(1.2, seed=2)
     sk = load_skeleton(hiro_urdf_path())
     names = [sk.getDof(i).getName() for i in range(sk.getNumDofs())]
@@ -32,13 +32,10 @@ def test_logged_torque_matches_dart_inverse_dynamics():
     TAU = np.column_stack([log.tau[n] for n in names])
     D = np.array([sk.getDof(i).getDampingCoefficient() for i in range(len(names))])
     dt = log.t[1] - log.t[0]
-    err = []
     for k in range(200, 1100, 50):
         sk.setPositions(Q[k]); sk.setVelocities(V[k])
-        acc = (V[k + 1] - V[k - 1]) / (2 * dt)
-        lhs = sk.getMassMatrix() @ acc + sk.getCoriolisAndGravityForces() + D * V[k]
-        err.append(np.abs(lhs - TAU[k]) / (np.abs(TAU[k]) + 0.05))
-    assert np.max(err) < 0.02
+        lhs = sk.getMassMatrix() @ ((V[k + 1] - V[k]) / dt) + sk.getCoriolisAndGravityForces() + D * V[k + 1]
+        np.testing.assert_allclose(lhs, TAU[k], atol=1e-8 + 1e-6 * np.abs(TAU[k]).max())
 
 
 def test_knife_loops_closed_and_sensors_read_contact_forces():

@@ -1,0 +1,233 @@
+"""The diagnosis report: text summary, PNG plots (matplotlib, Agg) and the JSON, written atomically.
+
+A report folder holds::
+
+    summary.txt          what is wrong (per-signal RMS and structure), the causes, the gain
+    diagnosis.json       the hiro-diagnosis/1 document
+    residuals.png        held-out torque residual over time, nominal vs extended (worst joints)
+    structure.png        residual against velocity and position for the worst joints
+    spectrum.png         amplitude spectrum of the residual of the worst joints
+    forward.png          forward-simulation error (held-out), nominal vs extended
+    gain.png             held-out RMS per signal, before and after
+    sensors.png          model-implied minus measured sensor forces (when the log has sensors)
+
+The folder is written to a temporary sibling and renamed into place; an existing folder is only
+replaced with ``force=True`` (:class:`hiro.errors.OutputExistsError` otherwise).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from hiro.errors import OutputExistsError
+
+N_WORST = 4
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, (np.bool_,)):
+        return bool(o)
+    return str(o)
+
+
+def _clean(o):
+    """NaN/inf -> None so that the JSON is standard."""
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    if isinstance(o, (float, np.floating)) and not math.isfinite(float(o)):
+        return None
+    return o
+
+
+def diagnosis_json(diag) -> str:
+    return json.dumps(_clean(json.loads(json.dumps(diag.to_json(), default=_json_default))), indent=2) + "\n"
+
+
+def write_json(path: str | Path, diag, *, force: bool = False) -> Path:
+    """Write the JSON document atomically; refuses to overwrite without ``force``."""
+    path = Path(path)
+    if path.exists() and not force:
+        raise OutputExistsError(f"{path}: exists already (use --force to overwrite)")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(diagnosis_json(diag))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def summary_text(diag) -> str:
+    """The human-readable summary (also printed by ``hiro diagnose``)."""
+    lines = [f"hiro diagnose: {diag.log}", f"model: {diag.model}   rows: {diag.info['rows_fit']} fit, "
+             f"{diag.info['rows_heldout']} held out (split at t = {diag.info['t_split']:.3f} s)"
+             + (f", held-out log {diag.info['heldout_log']}" if diag.info.get("heldout_log") else ""),
+             f"filter: {diag.info['filter']}", "", "What the nominal model gets wrong (inverse dynamics, held-out RMS):"]
+    tau = diag.nominal["tau"]
+    ranked = sorted(tau, key=lambda j: -(tau[j]["heldout"] / tau[j]["noise"] if tau[j]["noise"] else 0))
+    lines.append(f"  {'joint':<14} {'RMS [N m]':>11} {'noise':>10} {'ratio':>6}  strongest structure")
+    for j in ranked[: max(6, len(diag.causes) * 2)]:
+        v = tau[j]
+        st = v.get("structure", {})
+        best = max(st.items(), key=lambda kv: abs(kv[1]), default=("-", 0.0))
+        lines.append(f"  {j:<14} {v['heldout']:11.4g} {v['noise']:10.3g} {v['heldout'] / v['noise']:6.2f}  "
+                     f"corr with {best[0]} {best[1]:+.2f}, main frequency {v.get('main_frequency_hz', float('nan')):.2f} Hz")
+    fwd = diag.nominal["q_forward"]
+    if fwd:
+        worst = sorted(fwd, key=lambda j: -(fwd[j]["heldout"] or 0))[:3]
+        lines.append("Forward simulation, held-out RMS position error: " + ", ".join(
+            f"{j} {fwd[j]['heldout']:.4g} rad ({math.degrees(fwd[j]['heldout'] or 0):.2f} deg)" for j in worst)
+            + ("" if not diag.info.get("passive") else
+               "; whole swing from its start: " + ", ".join(f"{j} {math.degrees(fwd[j].get('all') or 0):.2f} deg" for j in worst)))
+    if diag.nominal["force"]:
+        lines.append("Sensors, model-implied minus measured force, held-out RMS: " + ", ".join(
+            f"{s} {v['heldout']:.3g} N" for s, v in diag.nominal["force"].items()))
+    lines.append("")
+    if not diag.causes:
+        lines.append("Causes: no significant effect (every candidate failed the BIC / held-out test).")
+    else:
+        lines.append("Causes:")
+        for c in diag.causes:
+            ps = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in c.params.items())
+            ev = c.evidence
+            g = c.gain
+            lines.append(f"  {c.effect} at {c.where}: {ps}")
+            lines.append(f"      evidence: ΔBIC {ev.get('delta_bic', float('nan')):.1f}, held-out reduction "
+                         f"{100 * ev.get('heldout_reduction', float('nan')):.1f} %"
+                         + (f", size {ev['snr']:.1f} x noise" if "snr" in ev else "")
+                         + (f" ({ev['criterion']})" if "criterion" in ev else ""))
+            if g:
+                lines.append(f"      gain: held-out {g['signal']} RMS {g['heldout_rms_before']:.4g} -> {g['heldout_rms_after']:.4g} "
+                             f"({100 * g['reduction']:.1f} %)")
+    g = diag.gain
+    lines += ["", f"Gain (held-out {g['signal']} RMS [{g['unit']}]): {g['heldout_rms_before']:.4g} -> "
+              f"{g['heldout_rms_after']:.4g}, reduction {100 * g['reduction']:.1f} %",
+              f"time: {diag.info['seconds']:.1f} s"]
+    return "\n".join(lines) + "\n"
+
+
+def _worst(diag, n=N_WORST) -> list[int]:
+    tau = diag.nominal["tau"]
+    names = diag.joints
+    order = sorted(range(len(names)), key=lambda i: -(tau[names[i]]["fit"] / tau[names[i]]["noise"]))
+    return order[:n]
+
+
+def plots(diag, folder: Path) -> list[str]:
+    """Write the PNGs into ``folder``; returns their names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    S = diag.series
+    out = []
+    if not S:
+        return out
+    names = diag.joints
+    nf = S["nf"]
+    worst = _worst(diag)
+    t = S["t"]
+    # residuals over time (held-out rows)
+    fig, axes = plt.subplots(len(worst), 1, figsize=(9, 2.2 * len(worst)), sharex=True, squeeze=False)
+    for ax, i in zip(axes[:, 0], worst):
+        ax.plot(t[nf:], S["r"][nf:, i], ".", ms=2, label="nominal")
+        ax.plot(t[nf:], S["r_ext"][nf:, i], ".", ms=2, label="extended")
+        ax.set_ylabel(f"{names[i]}\nτ res. [N m]")
+    axes[0, 0].legend(loc="upper right")
+    axes[-1, 0].set_xlabel("t [s] (held-out part)")
+    fig.suptitle("Inverse-dynamics residual τ_meas − τ_model")
+    fig.tight_layout(); fig.savefig(folder / "residuals.png", dpi=90); plt.close(fig); out.append("residuals.png")
+    # structure: residual vs velocity and vs position
+    fig, axes = plt.subplots(len(worst), 2, figsize=(9, 2.2 * len(worst)), squeeze=False)
+    for row, i in zip(axes, worst):
+        row[0].plot(S["dq"][:nf, i], S["r"][:nf, i], ".", ms=1.5)
+        row[0].set_xlabel(f"q̇ {names[i]} [rad/s]"); row[0].set_ylabel("τ res. [N m]")
+        row[1].plot(S["q"][:nf, i], S["r"][:nf, i], ".", ms=1.5)
+        row[1].set_xlabel(f"q {names[i]} [rad]")
+    fig.suptitle("Residual structure (fit part, nominal model)")
+    fig.tight_layout(); fig.savefig(folder / "structure.png", dpi=90); plt.close(fig); out.append("structure.png")
+    # spectrum
+    fig, ax = plt.subplots(figsize=(8, 3))
+    dt = float(np.median(np.diff(t[:nf]))) if nf > 2 else 1.0
+    for i in worst:
+        x = S["r"][:nf, i] - S["r"][:nf, i].mean()
+        f = np.fft.rfftfreq(len(x), dt)
+        ax.semilogy(f[1:], np.abs(np.fft.rfft(x))[1:] / len(x), label=names[i])
+    ax.set_xlabel("frequency [Hz] (rows as sampled)"); ax.set_ylabel("|R(f)| [N m]"); ax.legend()
+    fig.tight_layout(); fig.savefig(folder / "spectrum.png", dpi=90); plt.close(fig); out.append("spectrum.png")
+    # forward
+    tn, en = S["f_nom"]; te, ee = S["f_ext"]
+    if len(en):
+        fig, ax = plt.subplots(figsize=(9, 3.2))
+        j = int(np.argmax(np.sqrt(np.mean(en ** 2, axis=0))))
+        ax.plot(tn, np.degrees(en[:, j]), ".", ms=2, label=f"nominal ({names[j]})")
+        if len(ee):
+            ax.plot(te, np.degrees(ee[:, j]), ".", ms=2, label="extended")
+        ax.set_xlabel("t [s]"); ax.set_ylabel("q_sim − q_meas [deg]"); ax.legend()
+        ax.set_title("Forward simulation from the measured state, measured inputs (held-out part)")
+        fig.tight_layout(); fig.savefig(folder / "forward.png", dpi=90); plt.close(fig); out.append("forward.png")
+    # gain
+    fig, ax = plt.subplots(figsize=(8, 3))
+    sig = list(diag.nominal["tau"])
+    before = [diag.nominal["tau"][j]["heldout"] / diag.nominal["tau"][j]["noise"] for j in sig]
+    after = [diag.extended["tau"][j]["heldout"] / diag.nominal["tau"][j]["noise"] for j in sig]
+    x = np.arange(len(sig))
+    ax.bar(x - 0.2, before, 0.4, label="nominal"); ax.bar(x + 0.2, after, 0.4, label="extended")
+    ax.set_xticks(x); ax.set_xticklabels(sig, rotation=60, fontsize=7)
+    ax.set_ylabel("held-out τ RMS / noise"); ax.legend()
+    g = diag.gain
+    ax.set_title(f"Gain: held-out {g['signal']} RMS {g['heldout_rms_before']:.3g} → {g['heldout_rms_after']:.3g} "
+                 f"[{g['unit']}] ({100 * g['reduction']:.0f} %)")
+    fig.tight_layout(); fig.savefig(folder / "gain.png", dpi=90); plt.close(fig); out.append("gain.png")
+    if S["s_nom"]:
+        fig, ax = plt.subplots(figsize=(9, 3))
+        for s, v in S["s_nom"].items():
+            ax.plot(t, np.linalg.norm(v, axis=1), ".", ms=1, label=f"{s} nominal")
+        for s, v in S["s_ext"].items():
+            ax.plot(t, np.linalg.norm(v, axis=1), ".", ms=1, label=f"{s} extended")
+        ax.set_xlabel("t [s]"); ax.set_ylabel("|F_implied − F_meas| [N]"); ax.legend(fontsize=6, ncol=2)
+        fig.tight_layout(); fig.savefig(folder / "sensors.png", dpi=90); plt.close(fig); out.append("sensors.png")
+    return out
+
+
+def write_report(folder: str | Path, diag, *, force: bool = False) -> Path:
+    """Write the report folder atomically (module docstring)."""
+    folder = Path(folder)
+    if folder.exists() and not force:
+        raise OutputExistsError(f"{folder}: exists already (use --force to overwrite)")
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+    try:
+        (tmp / "summary.txt").write_text(summary_text(diag), encoding="utf-8")
+        (tmp / "diagnosis.json").write_text(diagnosis_json(diag), encoding="utf-8")
+        plots(diag, tmp)
+        os.chmod(tmp, 0o755)
+        if folder.exists():
+            old = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.old."))
+            os.replace(folder, old / "x")
+            os.replace(tmp, folder)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder
