@@ -177,3 +177,36 @@ def test_kabsch_is_exact_on_a_rigid_motion():
     R = so3_exp([0.3, -0.2, 1.1]); t = np.array([0.1, 0.2, -0.3])
     T = kabsch(P, P @ R.T + t)
     assert np.allclose(T[:3, :3], R) and np.allclose(T[:3, 3], t)
+
+
+def _triangle_tool(tmp_path, scale):
+    """A rigid tool with spheres on a 50 mm × 40 mm isosceles triangle (× scale), origin at the centroid."""
+    P = np.array([[0, 0, 0], [0.05, 0, 0], [0.025, 0.04, 0]]) * scale
+    P -= P.mean(0)
+    links = "".join(
+        f'<link name="contact_{i+1}"><inertial><mass value="0.001"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/></inertial></link>'
+        f'<joint name="c{i+1}" type="fixed"><parent link="tri"/><child link="contact_{i+1}"/><origin xyz="{p[0]} {p[1]} {p[2]}"/></joint>'
+        for i, p in enumerate(P))
+    f = tmp_path / f"tri{scale}.urdf"
+    f.write_text(f'<robot name="tri"><link name="tri"><inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial></link>{links}</robot>')
+    f.with_suffix(".toml").write_text("[pose]\nposition = [0.1, 0.0, 0.07]\nrpy_deg = [10, 20, 30]\n")
+    return f
+
+
+def test_triangle_sigma_min_and_size_cubed_scaling(tmp_path):
+    """Spec §6.3: a 50 × 40 mm triangle has σ_min(D_tool) ≈ 0.033 m (≈ 31 N of fingertip force per
+    N·m of tool moment), and sqrt(det(D_toolᵀD_tool)) scales as size³."""
+    from hiro.assembly import load_robot
+    from hiro.kinematics import Hand, ToolKinematics
+    from hiro.tooldesc import load_tool
+    hand = Hand(load_robot())
+    vals = {}
+    for scale in (1.0, 2.0):
+        spec = load_tool(_triangle_tool(tmp_path, scale))
+        tk = ToolKinematics(spec.skeleton(), spec.contacts, hand)
+        tk.set_pose_base(spec.pose)
+        D = tk.D_tool(spec.contacts)
+        vals[scale] = (np.linalg.svd(D, compute_uv=False)[-1], np.sqrt(np.linalg.det(D.T @ D)))
+    assert vals[1.0][0] == pytest.approx(0.033, abs=0.0005)
+    assert 1.0 / vals[1.0][0] == pytest.approx(31, abs=0.6)
+    assert vals[2.0][1] / vals[1.0][1] == pytest.approx(8.0, rel=1e-9)
