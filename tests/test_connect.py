@@ -180,3 +180,12 @@ def test_connect_bad_input_exit_2(tmp_path, hiro_cli):
     assert out.returncode == 2 and "--poses" in out.stderr
     out = hiro_cli("connect", "knife", "--fingers", "thumb,toe")
     assert out.returncode == 2 and "toe" in out.stderr
+
+
+def test_connect_view_writes_the_chosen_set_as_html(tmp_path, hiro_cli):
+    out_html = tmp_path / "chosen.html"
+    out = hiro_cli("connect", "tweezers", "--poses", "2", "--view", "--html", out_html)
+    assert out.returncode == 0, out.stderr
+    text = out_html.read_text()
+    assert "<html" in text.lower() and len(text) > 100_000  # meshcat's self-contained static export
+    assert f"wrote {out_html}" in out.stdout and "chosen: thumb, index, middle" in out.stdout

@@ -26,7 +26,9 @@ def _run(args) -> int:
             print("nothing to view: no finger set works")
         else:
             from hiro.viewer.show import show_connection
-            show_connection(args.tool, res.chosen.assignment, html=args.html)
+            path = show_connection(args.tool, res.chosen.assignment, html=args.html)
+            if args.html:
+                print(f"wrote {path}")
     return 0 if res.chosen is not None else 1
 
 
