@@ -25,7 +25,7 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    the best **held-out** score ``Σ_j n_ho ln(RSS_j,new/RSS_j,old) + k ln n_ho`` is taken; all chosen causes are then re-fitted jointly; at most one effect of
    each family (friction law, torque offset/spring, position sensor) per place, a better member
    of the family replaces a worse, and a simpler member wins when its held-out RMS is within
-   :data:`SIMPLER_TOLERANCE` (3 %) of the best one's (parsimony). The loop stops when nothing is eligible: "no significant
+   :data:`SIMPLER_TOLERANCE` (10 %) of the best one's (parsimony). The loop stops when nothing is eligible: "no significant
    effect" is a valid answer. A final backward pass drops a cause whose removal does not worsen
    the fit BIC.
 5. **Extend the model**: each cause is applied to a fresh DART skeleton (damping, Coulomb friction,
@@ -56,7 +56,7 @@ BIC_MARGIN = 10.0
 MIN_REDUCTION = 0.05
 SCREEN_RATIO = 1.25
 MAX_CAUSES = 4
-SIMPLER_TOLERANCE = 0.03
+SIMPLER_TOLERANCE = 0.10
 MIN_SNR = 1.5
 FAMILIES = {
     "friction": {"coulomb_friction", "stribeck_friction", "position_dependent_friction", "friction_asymmetry",
@@ -225,6 +225,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
             break
         best = None
         eligible = []
+        fitgood: list = []
         for cand in cands:
             if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
                 continue
@@ -251,6 +252,8 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                 continue
             if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
                 continue
+            if rival is None and st["delta_bic"] < -BIC_MARGIN:
+                fitgood.append((st["delta_bic"], cand))
             if not _eligible(st, k_extra, len(r) - nf):
                 continue
             st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, len(r) - nf))
@@ -258,7 +261,17 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
             if best is None or st["heldout_score"] < best[0]["heldout_score"]:
                 best = eligible[-1]
         if best is None:
-            break
+            pair = _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof)
+            if pair is None:
+                break
+            for cand, theta, st in pair:
+                params = BY_NAME[cand.effect].params(theta, cand.hyper, ctx, cand.where)
+                chosen.append(Cause(cand.effect, cand.where, params, dict(st), cand=cand, theta=theta))
+            cur = refit()
+            if verbose:
+                progress(f"causes {pair[0][0].effect} at {pair[0][0].where} + {pair[1][0].effect} at "
+                         f"{pair[1][0].where} (only together)", True)
+            continue
         # parsimony: a simpler member of the same family at the same place wins when its held-out
         # error is within SIMPLER_TOLERANCE of the best one's
         fam = _family(best[1].effect)
@@ -288,6 +301,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
         if verbose:
             progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
                      f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
+    cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
     # backward pass: drop causes that the others make redundant
     changed = True
     while changed and len(chosen) > 1:
@@ -311,6 +325,147 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
         c.evidence["snr"] = _snr(contrib[:nf], sigma)
         c.visible = visible_columns(contrib[:nf], sigma)
     return chosen
+
+
+PAIR_POOL = 10
+
+
+def _plausible_all(ctx, cands, thetas) -> bool:
+    for c, th in zip(cands, thetas):
+        p = BY_NAME[c.effect].params(th, c.hyper, ctx, c.where)
+        if not all(np.isfinite(v) for v in p.values() if isinstance(v, float)):
+            return False
+        if not BY_NAME[c.effect].plausible(p, ctx, c.where):
+            return False
+    return True
+
+
+def _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof):
+    """Two causes that pass the tests only together (each alone extrapolates badly to the held-out
+    part), among the :data:`PAIR_POOL` best single fits; None when no pair is eligible."""
+    pool = [c for _, c in sorted(fitgood, key=lambda x: x[0])[:PAIR_POOL]]
+    best = None
+    for i in range(len(pool)):
+        for j in range(i + 1, len(pool)):
+            a, b = pool[i], pool[j]
+            if a.where == b.where and (a.effect == b.effect or (_family(a.effect) == _family(b.effect)
+                                                                 and _family(a.effect) in FAMILIES)):
+                continue
+            ths = fitter.solve([a, b], cur)
+            if not _plausible_all(ctx, [a, b], ths):
+                continue
+            ca, cb = fitter.contribution(a, ths[0], n_dof), fitter.contribution(b, ths[1], n_dof)
+            if min(_snr(ca[:nf], sigma), _snr(cb[:nf], sigma)) < MIN_SNR:
+                continue
+            cols = np.union1d(a.cols, b.cols)
+            st = _stats(cur, cur - ca - cb, cols, nf, sigma, a.n_params + b.n_params)
+            if not _eligible(st, a.n_params + b.n_params, len(cur) - nf):
+                continue
+            st["heldout_score"] = st["heldout_delta_loglik"] + (a.n_params + b.n_params) * math.log(max(2, len(cur) - nf))
+            if best is None or st["heldout_score"] < best[0]["heldout_score"]:
+                best = (st, [(a, ths[0], st), (b, ths[1], st)])
+    return None if best is None else best[1]
+
+
+def _total(r_new: np.ndarray, nf: int, k: int) -> tuple[float, float]:
+    """(fit BIC, held-out log-likelihood term) of a whole residual, per-joint Gaussian."""
+    rss_f = np.sum(r_new[:nf] ** 2, axis=0) + 1e-300
+    rss_h = np.sum(r_new[nf:] ** 2, axis=0) + 1e-300
+    return float(np.sum(nf * np.log(rss_f)) + k * math.log(nf)), float(np.sum((len(r_new) - nf) * np.log(rss_h)))
+
+
+def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, rounds: int = 3):
+    """Replace a chosen cause by another candidate on the same joints when that lowers the fit BIC
+    of the whole residual without worsening the held-out part (escapes greedy local optima, e.g.
+    a spring + armature standing in for a mass error + offset)."""
+    cur = refit()
+    if not chosen:
+        return cur
+
+    def residual_of(cs):
+        ths = fitter.solve([c for c in cs])
+        out = r.copy()
+        for c, th in zip(cs, ths):
+            out -= fitter.contribution(c, th, n_dof)
+        return out, ths
+
+    for _ in range(rounds):
+        k_now = sum(c.cand.n_params for c in chosen)
+        bic_now, ho_now = _total(cur, nf, k_now)
+        best = None
+        for i, old in enumerate(chosen):
+            for cand in cands:
+                if any(c.cand is cand for c in chosen) or not len(np.intersect1d(cand.cols, old.cand.cols)):
+                    continue
+                cs = [c.cand for c in chosen]
+                cs[i] = cand
+                if len({(c.effect, c.where) for c in cs}) < len(cs):
+                    continue
+                new, ths = residual_of(cs)
+                if not _plausible_all(ctx, cs, ths):
+                    continue
+                contrib = fitter.contribution(cand, ths[i], n_dof)
+                if _snr(contrib[:nf], sigma) < MIN_SNR:
+                    continue
+                if (cand.where == old.where and _family(cand.effect) == _family(old.effect)
+                        and cand.n_params > old.cand.n_params):
+                    continue  # a richer law of the same family: the forward step's parsimony rule decides
+                bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params)
+                if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                    best = (bic, i, cand)
+        if best is None and len(chosen) >= 2:
+            best = _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of)
+            if best is not None:
+                _, (i, j), (ca, cb) = best
+                if verbose:
+                    progress(f"swap {chosen[i].effect}+{chosen[j].effect} -> {ca.effect} at {ca.where} + "
+                             f"{cb.effect} at {cb.where}", True)
+                chosen[i] = Cause(ca.effect, ca.where, {}, dict(chosen[i].evidence), cand=ca)
+                chosen[j] = Cause(cb.effect, cb.where, {}, dict(chosen[j].evidence), cand=cb)
+                cur = refit()
+                continue
+        if best is None:
+            break
+        _, i, cand = best
+        if verbose:
+            progress(f"swap {chosen[i].effect} at {chosen[i].where} -> {cand.effect} at {cand.where}", True)
+        chosen[i] = Cause(cand.effect, cand.where, {}, dict(chosen[i].evidence), cand=cand)
+        cur = refit()
+    return cur
+
+
+PAIR_SWAP_POOL = 24
+
+
+def _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of):
+    """Replace two chosen causes by two other candidates on their joints (lower fit BIC, held-out
+    not worse); only when few candidates touch those joints."""
+    best = None
+    k_now = sum(c.cand.n_params for c in chosen)
+    for i in range(len(chosen)):
+        for j in range(i + 1, len(chosen)):
+            cols = np.union1d(chosen[i].cand.cols, chosen[j].cand.cols)
+            pool = [c for c in cands if len(np.intersect1d(c.cols, cols)) and not any(x.cand is c for x in chosen)]
+            if len(pool) > PAIR_SWAP_POOL:
+                continue
+            for a in range(len(pool)):
+                for b in range(a + 1, len(pool)):
+                    ca, cb = pool[a], pool[b]
+                    if ca.where == cb.where and _family(ca.effect) == _family(cb.effect):
+                        continue
+                    cs = [c.cand for c in chosen]
+                    cs[i], cs[j] = ca, cb
+                    new, ths = residual_of(cs)
+                    if not _plausible_all(ctx, cs, ths):
+                        continue
+                    if min(_snr(fitter.contribution(ca, ths[i], n_dof)[:nf], sigma),
+                           _snr(fitter.contribution(cb, ths[j], n_dof)[:nf], sigma)) < MIN_SNR:
+                        continue
+                    k = k_now - chosen[i].cand.n_params - chosen[j].cand.n_params + ca.n_params + cb.n_params
+                    bic, ho = _total(new, nf, k)
+                    if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                        best = (bic, (i, j), (ca, cb))
+    return best
 
 
 def _structure(d: Data, r: np.ndarray, j: int) -> dict:

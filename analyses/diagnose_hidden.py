@@ -40,6 +40,9 @@ PLANT_EFFECTS = ("coulomb_friction", "viscous_friction", "armature", "mass_error
                  "position_dependent_torque")
 MEASUREMENT_EFFECTS = ("encoder_offset", "time_delay", "sensor_bias", "sensor_scale")
 SNR_RANGE = (4.0, 10.0)
+#: Pendulum excitation amplitude [rad]: large enough that sin(q) is not q (else a mass error
+#: and a spring + rotor inertia look alike)
+PENDULUM_AMPLITUDE = 1.2
 NOISE = {"arm": 0.02, "finger": 5e-4, "pendulum": 2e-3, "q": 2e-5, "f": 5e-3}
 CAPS = {"mass_error": 0.6, "encoder_offset": 0.1, "time_delay": 0.03, "sensor_bias": 1.0, "sensor_scale": 0.5}
 
@@ -74,7 +77,7 @@ def _clean(setup: str, duration: float, seed: int, plant: Plant | None = None) -
         from hiro.params import params_dir
 
         return simulate_model_excitation(params_dir() / "bam_xl330_pendulum.urdf", duration, seed,
-                                         model_name="bam-xl330", plant=plant)
+                                         model_name="bam-xl330", amplitude=PENDULUM_AMPLITUDE, plant=plant)
     return simulate_excitation(duration, seed, "knife" if setup == "hiro3+knife" else None, plant=plant)
 
 

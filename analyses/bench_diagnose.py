@@ -1,0 +1,121 @@
+"""``hiro bench diagnose``: hidden-effect hit rate, false positives on clean logs, speed on a long log.
+
+* ``--draws N`` (default 100) cases from :func:`hiro.analyses.diagnose_hidden.draw` with seeds
+  ``start .. start+N-1``: one or two hidden effects each; a *hit* is the diagnosis naming exactly
+  the hidden (effect, place) set; ``found`` counts cases where every hidden effect was named
+  (extra causes allowed).
+* ``--clean N`` (default 20) clean noisy logs: a *false positive* is any cause named.
+* ``--long S`` (default 60): a HIRO III log of S seconds at 1 kHz, 21 joints, 5 sensors, with a
+  hidden effect, written to CSV and diagnosed from the file (read + diagnose wall time).
+* the BAM free swings, when ``shared/data/bam-xl330`` is beside the repository: held-out reduction
+  (fit on one lift-and-drop log, held out on the other) and the fitted values.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+DESCRIPTION = "hidden-effect hit rate over N draws, false positives on clean logs, time of a 60 s log"
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--draws", type=int, default=100, help="hidden-effect draws (default 100)")
+    p.add_argument("--clean", type=int, default=20, help="clean logs for the false-positive rate (default 20)")
+    p.add_argument("--start", type=int, default=1000, help="first seed (default 1000)")
+    p.add_argument("--duration", type=float, default=6.0, help="log duration of a draw [s] (default 6)")
+    p.add_argument("--long", type=float, default=60.0, help="duration of the timed 1 kHz HIRO log [s] (default 60)")
+    p.add_argument("--quiet", action="store_true", help="no per-draw lines on stderr")
+
+
+def bam_dir() -> Path | None:
+    """``shared/data/bam-xl330`` beside the repository (or the machine's /work/shared), if present."""
+    here = Path(__file__).resolve().parent.parent
+    for cand in (here.parent / "shared" / "data" / "bam-xl330", Path("/work/shared/data/bam-xl330")):
+        if (cand / "logs").is_dir():
+            return cand
+    return None
+
+
+def bam_free_swings(tmp: Path) -> dict:
+    """Diagnose the two lift-and-drop free swings (each held out against the other)."""
+    import json
+
+    from hiro.analyses.bam import import_bam
+    from hiro.analyses.diagnose import diagnose
+    from hiro.logfile import write_log
+
+    d = bam_dir()
+    if d is None:
+        return {}
+    drops = []
+    for f in sorted((d / "logs").glob("*.json")):
+        head = json.loads(f.read_text())
+        if head.get("trajectory") == "lift_and_drop":
+            p = tmp / f"{f.stem}.csv"
+            write_log(p, import_bam(f))
+            drops.append(p)
+    out = {}
+    for a, b in ((drops[0], drops[1]), (drops[1], drops[0])):
+        dg = diagnose(a, heldout=b)
+        key = f"bam fit {a.stem} held-out {b.stem}"
+        out[f"{key}: held-out reduction"] = dg.gain["reduction"]
+        out[f"{key}: causes"] = ", ".join(f"{c.effect}({', '.join(f'{k}={v:.4g}' for k, v in c.params.items())})"
+                                          for c in dg.causes)
+    return out
+
+
+def run(args) -> dict:
+    from hiro.analyses.diagnose import diagnose
+    from hiro.analyses.diagnose_hidden import draw, score
+    from hiro.logfile import write_log
+
+    say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    hits = found = 0
+    per_setup: dict[str, list[int]] = {}
+    t_diag = []
+    for i in range(args.draws):
+        seed = args.start + i
+        case = draw(seed, duration=args.duration)
+        t0 = time.perf_counter()
+        dg = diagnose(case.log)
+        t_diag.append(time.perf_counter() - t0)
+        sc = score(case, dg.names())
+        hits += sc["hit"]
+        found += sc["found"]
+        per_setup.setdefault(case.setup, [0, 0])
+        per_setup[case.setup][0] += sc["hit"]
+        per_setup[case.setup][1] += 1
+        say(f"  draw {i + 1}/{args.draws} seed {seed} {case.setup}: hidden "
+            f"{[(h.effect, h.where) for h in case.hidden]} named {sorted(dg.names())} "
+            f"{'HIT' if sc['hit'] else 'MISS'} (gain {dg.gain['reduction']:.2f})")
+    fp = 0
+    for i in range(args.clean):
+        seed = args.start + 100_000 + i
+        case = draw(seed, duration=args.duration, clean=True)
+        dg = diagnose(case.log)
+        fp += bool(dg.causes)
+        say(f"  clean {i + 1}/{args.clean} seed {seed} {case.setup}: named {sorted(dg.names()) or 'nothing'}")
+    result = {"draws": args.draws, "hit rate": hits / max(1, args.draws),
+              "found rate (extra causes allowed)": found / max(1, args.draws)}
+    for setup, (h, n) in sorted(per_setup.items()):
+        result[f"hit rate {setup}"] = f"{h}/{n}"
+    result["clean logs"] = args.clean
+    result["false-positive rate"] = fp / max(1, args.clean)
+    if t_diag:
+        result["median diagnose time per draw [s]"] = sorted(t_diag)[len(t_diag) // 2]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        if args.long > 0:
+            say(f"  simulating a {args.long:g} s HIRO III log at 1 kHz")
+            case = draw(args.start + 200_000, duration=args.long, setups=("hiro3",), n_effects=1)
+            p = tmp / "long.csv"
+            write_log(p, case.log)
+            t0 = time.perf_counter()
+            dg = diagnose(p)
+            result[f"{args.long:g} s 1 kHz {len(case.log.joints)}-joint log: diagnose time [s]"] = time.perf_counter() - t0
+            result["long log: hidden / named"] = (f"{[(h.effect, h.where) for h in case.hidden]} / {sorted(dg.names())}")
+        result.update(bam_free_swings(tmp))
+    return result
