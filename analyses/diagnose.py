@@ -54,7 +54,7 @@ from hiro.logfile import Log, check_against_model, read_log
 FORMAT = "hiro-diagnosis/1"
 BIC_MARGIN = 10.0
 MIN_REDUCTION = 0.05
-SCREEN_RATIO = 1.25
+SCREEN_RATIO = 1.4
 MAX_CAUSES = 4
 SIMPLER_TOLERANCE = 0.10
 MIN_SNR = 1.5
@@ -535,7 +535,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     rows = data.take(rows_idx)
     nf = len(data.fit)
     progress(f"inverse dynamics on {len(rows_idx)} rows ({nf} fit, {len(rows_idx) - nf} held out)", progress_on)
-    tau_id = nominal.inverse_dynamics(rows.q, rows.dq, rows.ddq, rows.F)
+    base = nominal.base_dynamics(rows.q, rows.dq, rows.ddq)
+    jac = nominal.jacobians(rows.q)
+    tau_id = nominal.combine(base, jac, rows.F)
     r = rows.tau - tau_id
     sigma = noise_scale(r[:nf])
     ratio = rms(r[:nf], axis=0) / sigma
@@ -543,7 +545,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
     own = _own_joints(nominal)
     screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
-    ctx = Context(nominal, rows, tau_id, screen, screen_s)
+    ctx = Context(nominal, rows, tau_id, screen, screen_s, base, jac)
     progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
     cands: list[Candidate] = []
     for etype in LIBRARY:
@@ -566,7 +568,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     f_nom = nominal.forward(data, "held")
     f_ext = extended.forward(data, "held")
     f_all = nominal.forward(data, "all") if data.passive else None
-    s_nom = nominal.sensor_residual(rows, r)
+    s_nom = nominal.sensor_residual(rows, r, jac)
     s_ext = extended.sensor_residual(rows, r_ext)
     nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
     ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)

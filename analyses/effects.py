@@ -40,6 +40,8 @@ from typing import Callable
 import numpy as np
 
 EPS_V = 0.02
+#: A sensor whose force RMS is below this [N] is treated as unloaded in posture derivatives.
+LOADED_N = 0.05
 STRIBECK_VS = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
 
 
@@ -67,7 +69,8 @@ class Candidate:
 class Context:
     """What the effect builders need: the nominal replay, the selection rows, caches of ID passes."""
 
-    def __init__(self, replay, rows, tau_id: np.ndarray, screen_cols: set[int], screen_sensors: set[str]):
+    def __init__(self, replay, rows, tau_id: np.ndarray, screen_cols: set[int], screen_sensors: set[str],
+                 base: np.ndarray | None = None, jac: dict | None = None):
         self.replay = replay
         self.rows = rows  # Data of fit+held rows
         self.tau_id = tau_id
@@ -75,18 +78,34 @@ class Context:
         self.screen_sensors = screen_sensors
         self.index = {j: i for i, j in enumerate(replay.joints)}
         self._dq_cache: dict[int, np.ndarray] = {}
+        d = rows
+        self.base = replay.base_dynamics(d.q, d.dq, d.ddq) if base is None else base
+        self.jac = replay.jacobians(d.q) if jac is None else jac
 
     def id_pass(self, q=None, F=None) -> np.ndarray:
+        """τ_ID of the selection rows with changed positions, forces, or (after a model change)
+        inertia; the contact Jacobians are recomputed only when ``q`` changes."""
         d = self.rows
-        return self.replay.inverse_dynamics(d.q if q is None else q, d.dq, d.ddq, d.F if F is None else F)
+        F = d.F if F is None else F
+        if q is None:
+            return self.replay.combine(self.replay.base_dynamics(d.q, d.dq, d.ddq), self.jac, F)
+        # only sensors that carry a force change the torque when the posture changes
+        loaded = [s for s, f in d.F.items() if s in self.jac and np.sqrt(np.mean(f ** 2)) > LOADED_N]
+        jac = dict(self.jac)
+        jac.update(self.replay.jacobians(q, loaded))
+        return self.replay.combine(self.replay.base_dynamics(q, d.dq, d.ddq), jac, F)
+
+    def id_forces(self, F) -> np.ndarray:
+        """τ_ID of the selection rows with other sensor forces only (no DART call)."""
+        return self.replay.combine(self.base, self.jac, F)
 
     def did_dq(self, j: int) -> np.ndarray:
-        """``∂τ_ID/∂q_j`` (n, n_dof), central finite difference with h = 1e-4 rad."""
+        """``∂τ_ID/∂q_j`` (n, n_dof), forward finite difference with h = 1e-4 rad."""
         if j not in self._dq_cache:
             h = 1e-4
-            qp, qm = self.rows.q.copy(), self.rows.q.copy()
-            qp[:, j] += h; qm[:, j] -= h
-            self._dq_cache[j] = (self.id_pass(q=qp) - self.id_pass(q=qm)) / (2 * h)
+            qp = self.rows.q.copy()
+            qp[:, j] += h
+            self._dq_cache[j] = (self.id_pass(q=qp) - self.tau_id) / h
         return self._dq_cache[j]
 
 
@@ -465,7 +484,7 @@ class SensorBias(EffectType):
             for a in range(3):
                 F = {k: v.copy() for k, v in d.F.items()}
                 F[s][:, a] -= 1.0
-                cols_phi.append(ctx.id_pass(F=F) - ctx.tau_id)
+                cols_phi.append(ctx.id_forces(F) - ctx.tau_id)
             phi = np.stack(cols_phi, axis=-1)
             cols = _cols_nonzero(phi)
             out.append(Candidate(self.name, s, cols, phi[:, cols, :], 3))
@@ -486,7 +505,7 @@ class SensorScale(EffectType):
                 continue
             F = {k: v.copy() for k, v in d.F.items()}
             F[s] = np.zeros_like(F[s])
-            phi = (ctx.id_pass(F=F) - ctx.tau_id)[:, :, None]
+            phi = (ctx.id_forces(F) - ctx.tau_id)[:, :, None]
             cols = _cols_nonzero(phi)
             out.append(Candidate(self.name, s, cols, phi[:, cols, :], 1))
         return out

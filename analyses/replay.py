@@ -54,7 +54,7 @@ from hiro.logfile import Log
 SG_WINDOW_S = 0.05
 SG_ORDER = 3
 SG_MIN_SAMPLES = 21
-MAX_ROWS = 3000
+MAX_ROWS = 2000
 WINDOW_S = 0.25
 MAX_FORWARD_S = 8.0
 V_STILL = 0.01
@@ -310,23 +310,43 @@ class Replay:
         return tau - self.tau_delay * dtau
 
     # -- inverse dynamics --------------------------------------------------------------------
-    def inverse_dynamics(self, q, dq, ddq, F: dict[str, np.ndarray], tau=None) -> np.ndarray:
-        """``τ_ID`` (n, n_dof) [N·m]; see the module docstring. ``q``, ``F``: measured (corrected here)."""
+    def jacobians(self, qt: np.ndarray, sensors=None) -> dict[str, np.ndarray]:
+        """Per sensor ``A = J_aᵀ R`` (n, n_dof, 3): joint torque per unit sensor-frame force ``F``
+        (the robot receives ``−F`` at the application point, so ``τ_ID`` gains ``+A F``)."""
         sk = self.skel
-        qt = self.true_q(q, tau)
-        Ft = self.true_F(F)
+        app = {s: v for s, v in self.app.items() if sensors is None or s in sensors}
+        out = {s: np.empty((len(qt), len(self.joints), 3)) for s in app}
+        if not app:
+            return out
+        for k in range(len(qt)):
+            sk.setPositions(qt[k])
+            for s, (body, R) in app.items():
+                J = np.asarray(sk.getLinearJacobian(body))
+                Rw = np.asarray(body.getWorldTransform().rotation()) @ R
+                out[s][k] = J.T @ Rw
+        return out
+
+    def base_dynamics(self, qt: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """``M(q) q̈ + h(q, q̇) + D q̇`` (n, n_dof) [N·m] from ``computeInverseDynamics`` (no contact)."""
+        sk = self.skel
         out = np.empty_like(qt)
-        bodies = [(self.app[s][0], self.app[s][1], Ft[s]) for s in Ft]
-        zero = np.zeros(3)
         for k in range(len(qt)):
             sk.setPositions(qt[k]); sk.setVelocities(dq[k]); sk.setAccelerations(ddq[k])
-            for body, R, f in bodies:
-                body.setExtForce(-(R @ f[k]), zero, True, True)
-            sk.computeInverseDynamics(bool(bodies), True, False)
+            sk.computeInverseDynamics(False, True, False)
             out[k] = sk.getForces()
-        for body, _, _ in bodies:
-            body.clearExternalForces()
         return out
+
+    def combine(self, base: np.ndarray, jac: dict[str, np.ndarray], F: dict[str, np.ndarray]) -> np.ndarray:
+        """``τ_ID = base + Σ_s A_s F_s`` with the sensor model applied to the measured ``F``."""
+        out = base.copy()
+        for s, f in self.true_F(F).items():
+            out += np.einsum("nij,nj->ni", jac[s], f)
+        return out
+
+    def inverse_dynamics(self, q, dq, ddq, F: dict[str, np.ndarray], tau=None) -> np.ndarray:
+        """``τ_ID`` (n, n_dof) [N·m]; see the module docstring. ``q``, ``F``: measured (corrected here)."""
+        qt = self.true_q(q, tau)
+        return self.combine(self.base_dynamics(qt, dq, ddq), self.jacobians(qt), F)
 
     def model_torque(self, d: Data) -> np.ndarray:
         """The torque the (extended) model needs at the rows of ``d``: ID plus extra terms plus friction."""
@@ -342,32 +362,20 @@ class Replay:
         """``r = τ_acting − τ_model`` (n, n_dof) [N·m]."""
         return self.true_tau(d, d.t, d.tau, d.dtau) - self.model_torque(d)
 
-    def sensor_residual(self, d: Data, r: np.ndarray) -> dict[str, np.ndarray]:
-        """``F_implied − F_meas`` per sensor (n, 3) [N] from the residual on the sensor's own joints."""
+    def sensor_residual(self, d: Data, r: np.ndarray, jac: dict | None = None) -> dict[str, np.ndarray]:
+        """``F_implied − F_meas`` per sensor (n, 3) [N]: ``A_own⁺ r_own`` on the sensor's own joints
+        (those not shared with another sensor), in the sensor's measured units."""
         sk = self.skel
-        own = {}
-        anc = {}
-        for s in self.sensors:
-            body = self.app[s][0]
-            anc[s] = set(_ancestor_dofs(sk, body))
+        anc = {s: set(_ancestor_dofs(sk, self.app[s][0])) for s in self.sensors}
+        jac = self.jacobians(self.true_q(d.q, d.tau)) if jac is None else jac
+        out = {}
         for s in self.sensors:
             others = set().union(*[anc[o] for o in self.sensors if o != s]) if len(self.sensors) > 1 else set()
-            own[s] = sorted(anc[s] - others)
-        out = {}
-        qt = self.true_q(d.q, d.tau)
-        for s in self.sensors:
-            cols = own[s]
+            cols = sorted(anc[s] - others)
             if not cols:
                 continue
-            body, R = self.app[s]
-            res = np.empty((len(qt), 3))
-            for k in range(len(qt)):
-                sk.setPositions(qt[k])
-                J = np.asarray(sk.getLinearJacobian(body))[:, cols]  # world frame, at the application point
-                Rw = np.asarray(body.getWorldTransform().rotation()) @ R  # sensor frame -> world
-                A = (Rw.T @ J).T  # (k, 3): torques per unit sensor-frame force on the robot... force *applied* is −F
-                res[k] = -np.linalg.lstsq(A, r[k, cols], rcond=None)[0] * self.f_scale.get(s, 1.0)
-            out[s] = res
+            A = jac[s][:, cols, :]  # (n, k, 3)
+            out[s] = np.einsum("nij,nj->ni", np.linalg.pinv(A), r[:, cols]) * self.f_scale.get(s, 1.0)
         return out
 
     # -- forward simulation ------------------------------------------------------------------
