@@ -1,0 +1,71 @@
+"""hiro import bam and the diagnosis of the real BAM XL330 free swings (shared/data/bam-xl330)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hiro.analyses.bam import import_bam
+from hiro.cli import main
+from hiro.logfile import read_log
+
+REPO = Path(__file__).resolve().parent.parent
+BAM = next((p for p in (REPO.parent / "shared" / "data" / "bam-xl330", Path("/work/shared/data/bam-xl330"))
+            if (p / "logs").is_dir()), None)
+needs_bam = pytest.mark.skipif(BAM is None, reason="BAM data not found at ../shared/data/bam-xl330 "
+                               "(relative to the repository root)")
+
+
+def _drops():
+    out = []
+    for f in sorted((BAM / "logs").glob("*.json")):
+        if json.loads(f.read_text()).get("trajectory") == "lift_and_drop":
+            out.append(f)
+    return out
+
+
+@needs_bam
+def test_import_bam_writes_the_log_format(tmp_path):
+    src = _drops()[0]
+    before = src.read_bytes()
+    out = tmp_path / "drop.csv"
+    assert main(["import", "bam", str(src), "--out", str(out)]) == 0
+    assert src.read_bytes() == before
+    log = read_log(out)
+    assert log.joints == ["servo"] and log.sidecar["model"] == "bam-xl330"
+    seg = log.sidecar["segments"][0]
+    free = (log.t >= seg["t0"]) & (log.t <= seg["t1"])
+    assert np.all(log.tau["servo"][free] == 0)
+    assert np.all(np.isnan(log.tau["servo"][log.t < 1.9]))  # motor on: torque unknown
+    assert 3.5 < seg["t1"] - seg["t0"] < 4.1
+    assert main(["import", "bam", str(src), "--out", str(out)]) == 2  # no overwrite without --force
+
+
+def test_import_bam_bad_file(tmp_path, capsys):
+    p = tmp_path / "x.json"
+    p.write_text(json.dumps({"entries": [{"position": 0.0}]}))
+    assert main(["import", "bam", str(p), "--out", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "entries[0]" in err and "timestamp" in err and "\n" not in err.strip()
+
+
+@needs_bam
+def test_bam_free_swing_diagnosis(tmp_path):
+    """The rigid pendulum is far off on the free swings; the diagnosis names friction and rotor
+    inertia and the extended model cuts the held-out error (the other drop log) by >= 80 %."""
+    from hiro.analyses.diagnose import diagnose
+
+    a, b = (import_bam(f) for f in _drops())
+    for fit, held in ((a, b), (b, a)):
+        d = diagnose(fit, heldout=held, keep_series=False)
+        names = {c.effect for c in d.causes}
+        assert "armature" in names, names
+        assert names & {"coulomb_friction", "viscous_friction", "stribeck_friction"}, names
+        assert d.gain["signal"] == "q_forward"
+        assert np.degrees(d.nominal["q_forward"]["servo"]["all"]) > 8.0  # the rigid model is far off
+        assert d.gain["reduction"] >= 0.8, d.gain
+        arm = next(c.params["I_a"] for c in d.causes if c.effect == "armature")
+        assert 0.5 * 1.81e-3 < arm < 2 * 1.81e-3  # beside the published M1 value
