@@ -69,3 +69,19 @@ def test_bam_free_swing_diagnosis(tmp_path):
         assert d.gain["reduction"] >= 0.8, d.gain
         arm = next(c.params["I_a"] for c in d.causes if c.effect == "armature")
         assert 0.5 * 1.81e-3 < arm < 2 * 1.81e-3  # beside the published M1 value
+
+
+@needs_bam
+def test_fitted_values_in_params_agree_with_a_fresh_diagnosis():
+    from hiro.analyses.diagnose import diagnose
+    from hiro.params import load_params, params_dir, value
+
+    P = load_params(params_dir() / "bam_xl330.toml")
+    a, b = (import_bam(f) for f in _drops())
+    for fit, held, sec in ((a, b, "fitted_kp100"), (b, a, "fitted_kp400")):
+        d = diagnose(fit, heldout=held, keep_series=False)
+        got = {c.effect: next(iter(c.params.values())) for c in d.causes}
+        for key in [k.split(".", 1)[1] for k in P if k.startswith(sec + ".") and k != sec + ".heldout_reduction"]:
+            assert key in got, (sec, key, got)
+            assert got[key] == pytest.approx(value(P, f"{sec}.{key}"), rel=0.02), (sec, key)
+        assert d.gain["reduction"] == pytest.approx(value(P, f"{sec}.heldout_reduction"), abs=0.005)
