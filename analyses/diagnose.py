@@ -25,7 +25,8 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    the best **held-out** score ``Σ_j n_ho ln(RSS_j,new/RSS_j,old) + k ln n_ho`` is taken; all chosen causes are then re-fitted jointly; at most one effect of
    each family (friction law, torque offset/spring, position sensor) per place, a better member
    of the family replaces a worse, and a simpler member wins when its held-out RMS is within
-   :data:`SIMPLER_TOLERANCE` (10 %) of the best one's (parsimony). The loop stops when nothing is eligible: "no significant
+   :data:`SIMPLER_TOLERANCE` (10 %) of the best one's (parsimony); replacing a chosen law by a
+   richer one of its family needs :data:`UPGRADE_REDUCTION` (10 %) more held-out reduction. The loop stops when nothing is eligible: "no significant
    effect" is a valid answer. A final backward pass drops a cause whose removal does not worsen
    the fit BIC.
 5. **Extend the model**: each cause is applied to a fresh DART skeleton (damping, Coulomb friction,
@@ -58,6 +59,7 @@ SCREEN_RATIO = 1.4
 MAX_CAUSES = 4
 SIMPLER_TOLERANCE = 0.10
 MIN_SNR = 1.5
+UPGRADE_REDUCTION = 0.10
 FAMILIES = {
     "friction": {"coulomb_friction", "stribeck_friction", "position_dependent_friction", "friction_asymmetry",
                  "load_dependent_friction"},
@@ -256,6 +258,8 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                 fitgood.append((st["delta_bic"], cand))
             if not _eligible(st, k_extra, len(r) - nf):
                 continue
+            if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
+                continue  # a richer law of the same family must earn its parameters on held-out data
             st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, len(r) - nf))
             eligible.append((st, cand, theta, params, rival))
             if best is None or st["heldout_score"] < best[0]["heldout_score"]:
