@@ -238,15 +238,28 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                           and fam in FAMILIES), None)
             base = cur if rival is None else residual_without(rival)
             k_extra = cand.n_params - (chosen[rival].cand.n_params if rival is not None else 0)
-            theta = fitter.solve([cand], base)[0]
+            others = [c for i, c in enumerate(chosen) if i != rival]
+            overlap = [c for c in others if len(np.intersect1d(c.cand.cols, cand.cols))]
             etype = BY_NAME[cand.effect]
+            if overlap:  # re-estimate the causes on the same joints together with the candidate
+                ths = fitter.solve([c.cand for c in others] + [cand])
+                if not _plausible_all(ctx, [c.cand for c in others], ths[:-1]):
+                    continue
+                theta = ths[-1]
+                new = r.copy()
+                for c, th in zip(others, ths[:-1]):
+                    new -= fitter.contribution(c.cand, th, n_dof)
+                contrib = fitter.contribution(cand, theta, n_dof)
+                new -= contrib
+            else:
+                theta = fitter.solve([cand], base)[0]
+                contrib = fitter.contribution(cand, theta, n_dof)
+                new = base - contrib
             params = etype.params(theta, cand.hyper, ctx, cand.where)
             if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
                 continue
             if not etype.plausible(params, ctx, cand.where):
                 continue
-            contrib = fitter.contribution(cand, theta, n_dof)
-            new = base - contrib
             ref = cur if rival is not None else base
             st = _stats(ref, new, cand.cols, nf, sigma, k_extra)
             st["snr"] = _snr(contrib[:nf], sigma)
