@@ -8,7 +8,8 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    ``r = τ_meas − τ_ID`` (n, n_dof) [N·m] on the fit and held-out rows, forward simulation error
    [rad], model-implied sensor forces [N].
 3. **Noise and screening.** Per joint a noise scale ``σ_j`` from first differences of the fit
-   residual (``σ = 1.4826 MAD(Δr) / √2``, robust to the few jumps of friction); a joint is
+   residual (``σ = 1.4826 MAD(Δr) / √2``, robust to the few jumps of friction), at least
+   :data:`RESOLUTION` (0.3 %) of the joint's model torque RMS (the replay's own resolution); a joint is
    *screened* (gets the expensive candidates) when its residual RMS exceeds
    :data:`SCREEN_RATIO` σ_j; a sensor when one of its own joints is screened.
 4. **Name the cause.** Greedy forward selection over the candidates of :mod:`analyses.effects`.
@@ -56,6 +57,7 @@ FORMAT = "hiro-diagnosis/1"
 BIC_MARGIN = 10.0
 MIN_REDUCTION = 0.05
 SCREEN_RATIO = 1.4
+RESOLUTION = 0.003
 MAX_CAUSES = 4
 SIMPLER_TOLERANCE = 0.10
 MIN_SNR = 1.5
@@ -116,12 +118,16 @@ class Diagnosis:
         return {(c.effect, c.where) for c in self.causes}
 
 
-def noise_scale(r: np.ndarray) -> np.ndarray:
-    """Robust per-column noise scale of a residual (n, m): 1.4826 MAD(Δr)/√2 (floored)."""
+def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None) -> np.ndarray:
+    """Per-column noise scale of a residual (n, m) [N·m]: ``1.4826 MAD(Δr)/√2``, floored at the
+    replay's own resolution :data:`RESOLUTION` × RMS of the model torque (filtering and time
+    discretisation leave residuals of that order even on noise-free simulated data)."""
     d = np.diff(r, axis=0)
     mad = np.median(np.abs(d - np.median(d, axis=0)), axis=0)
     s = 1.4826 * mad / math.sqrt(2)
     floor = 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0))
+    if tau_model is not None:
+        floor = np.maximum(floor, RESOLUTION * np.sqrt(np.mean(tau_model * tau_model, axis=0)))
     return np.maximum(s, floor)
 
 
@@ -556,7 +562,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     jac = nominal.jacobians(rows.q)
     tau_id = nominal.combine(base, jac, rows.F)
     r = rows.tau - tau_id
-    sigma = noise_scale(r[:nf])
+    sigma = noise_scale(r[:nf], tau_id[:nf])
     ratio = rms(r[:nf], axis=0) / sigma
     n_dof = len(nominal.joints)
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}

@@ -7,7 +7,9 @@ its action enters through the measured fingertip forces) and ``bam-xl330`` (the 
 pendulum of ``params/bam_xl330_pendulum.urdf``); anything else is a URDF path (relative to the log).
 A sensor ``<s>`` reads the force the robot applies on the environment, in the frame of link ``<s>``;
 it acts on the robot (as ``−F``) at the origin of its *application link*: ``<finger>_seat`` (the
-sphere centre) for HIRO's ``<finger>_sensor``, otherwise the sensor link itself.
+sphere centre) for HIRO's ``<finger>_sensor``, otherwise the sensor link itself. The reading is the
+force transmitted through the sensor, so the bodies beyond it (the seat) are inside the
+measurement: the replay skeleton makes them massless instead of counting them twice.
 
 **Filtering (documented choice).** Positions are smoothed and differentiated with a Savitzky-Golay
 filter (cubic, window :data:`SG_WINDOW_S` = 0.05 s but at least 21 samples, i.e. 0.105 s at
@@ -285,6 +287,13 @@ class Replay:
             body_a = body_a or body_s
             R_rel = np.asarray(body_a.getWorldTransform().rotation()).T @ np.asarray(body_s.getWorldTransform().rotation())
             self.app[s] = (body_a, R_rel)
+            if body_a is not body_s:
+                # the reading is the force through the sensor onto what lies beyond it (the seat):
+                # that mass is inside the measurement, so it must not be modelled twice
+                from hiro.analyses.effects import scale_body
+
+                for b in _subtree(body_a):
+                    scale_body(b, 1e-6)
         # model-side corrections (set by the extended model): q_meas = q_true + q_offset, F_meas = bias + scale F_true,
         # extra torque terms tau_extra(data_rows) -> (n, n_dof)
         self.q_offset = np.zeros(len(self.joints))
@@ -441,6 +450,15 @@ class Replay:
             sk.getDof(i).setCoulombFriction(0.0)
         world.removeSkeleton(sk)
         return np.asarray(ts), np.asarray(errs).reshape(-1, len(self.joints))
+
+
+def _subtree(body) -> list:
+    out, todo = [], [body]
+    while todo:
+        b = todo.pop()
+        out.append(b)
+        todo += [b.getChildBodyNode(i) for i in range(b.getNumChildBodyNodes())]
+    return out
 
 
 def _ancestor_dofs(sk, body) -> list[int]:
