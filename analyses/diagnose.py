@@ -9,7 +9,8 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
    [rad], model-implied sensor forces [N].
 3. **Noise and screening.** Per joint a noise scale ``σ_j`` from first differences of the fit
    residual (``σ = 1.4826 MAD(Δr) / √2``, robust to the few jumps of friction), at least
-   :data:`RESOLUTION` (0.3 %) of the joint's model torque RMS (the replay's own resolution); a joint is
+   :data:`RESOLUTION` (0.3 %) of the joint's model torque RMS (the replay's own resolution) and
+   :data:`EFFORT_RESOLUTION` (0.05 %) of its effort limit (a torque measurement's resolution); a joint is
    *screened* (gets the expensive candidates) when its residual RMS exceeds
    :data:`SCREEN_RATIO` σ_j; a sensor when one of its own joints is screened.
 4. **Name the cause.** Greedy forward selection over the candidates of :mod:`analyses.effects`.
@@ -58,6 +59,7 @@ BIC_MARGIN = 10.0
 MIN_REDUCTION = 0.05
 SCREEN_RATIO = 1.4
 RESOLUTION = 0.003
+EFFORT_RESOLUTION = 5e-4
 MAX_CAUSES = 4
 SIMPLER_TOLERANCE = 0.10
 MIN_SNR = 1.5
@@ -118,16 +120,19 @@ class Diagnosis:
         return {(c.effect, c.where) for c in self.causes}
 
 
-def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None) -> np.ndarray:
+def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None, effort: np.ndarray | None = None) -> np.ndarray:
     """Per-column noise scale of a residual (n, m) [N·m]: ``1.4826 MAD(Δr)/√2``, floored at the
-    replay's own resolution :data:`RESOLUTION` × RMS of the model torque (filtering and time
-    discretisation leave residuals of that order even on noise-free simulated data)."""
+    replay's own resolution, :data:`RESOLUTION` × RMS of the model torque (filtering and time
+    discretisation leave residuals of that order even on noise-free simulated data), and at a
+    torque resolution of :data:`EFFORT_RESOLUTION` × the joint's effort limit (when finite)."""
     d = np.diff(r, axis=0)
     mad = np.median(np.abs(d - np.median(d, axis=0)), axis=0)
     s = 1.4826 * mad / math.sqrt(2)
     floor = 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0))
     if tau_model is not None:
         floor = np.maximum(floor, RESOLUTION * np.sqrt(np.mean(tau_model * tau_model, axis=0)))
+    if effort is not None:
+        floor = np.maximum(floor, EFFORT_RESOLUTION * np.where(np.isfinite(effort), effort, 0.0))
     return np.maximum(s, floor)
 
 
@@ -247,6 +252,8 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
             others = [c for i, c in enumerate(chosen) if i != rival]
             overlap = [c for c in others if len(np.intersect1d(c.cand.cols, cand.cols))]
             etype = BY_NAME[cand.effect]
+            if any(_collinear(cand, c.cand, nf) for c in overlap):
+                continue  # not separable from a cause already named on this joint
             if overlap:  # re-estimate the causes on the same joints together with the candidate
                 ths = fitter.solve([c.cand for c in others] + [cand])
                 if not _plausible_all(ctx, [c.cand for c in others], ths[:-1]):
@@ -351,6 +358,21 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
 
 
 PAIR_POOL = 10
+COLLINEAR = 0.95
+
+
+def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
+    """Two one-joint candidates on the same joint whose regressors correlate above
+    :data:`COLLINEAR` on the fit rows (e.g. a load-dependent friction when the torque is mostly
+    damping): the data cannot tell them apart."""
+    if len(a.cols) != 1 or len(b.cols) != 1 or a.cols[0] != b.cols[0]:
+        return False
+    for i in range(a.phi.shape[2]):
+        for j in range(b.phi.shape[2]):
+            x, y = a.phi[:nf, 0, i], b.phi[:nf, 0, j]
+            if np.std(x) > 0 and np.std(y) > 0 and abs(np.corrcoef(x, y)[0, 1]) > COLLINEAR:
+                return True
+    return False
 
 
 def _plausible_all(ctx, cands, thetas) -> bool:
@@ -562,7 +584,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     jac = nominal.jacobians(rows.q)
     tau_id = nominal.combine(base, jac, rows.F)
     r = rows.tau - tau_id
-    sigma = noise_scale(r[:nf], tau_id[:nf])
+    effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
+    sigma = noise_scale(r[:nf], tau_id[:nf], effort)
     ratio = rms(r[:nf], axis=0) / sigma
     n_dof = len(nominal.joints)
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
