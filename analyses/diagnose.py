@@ -656,20 +656,12 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         series = {"t": rows.t, "nf": nf, "r": r, "r_ext": r_ext, "dq": rows.dq, "q": rows.q, "sigma": sigma,
                   "f_nom": f_nom, "f_ext": f_ext, "f_all": f_all, "s_nom": s_nom, "s_ext": s_ext,
                   "full_t": data.full_t, "full_q": data.full_q, "passive": data.passive}
-        if data.passive:
-            series["sim_nom"] = _forward_traj(nominal, data)
-            series["sim_ext"] = _forward_traj(extended, data)
     if heldout is not None:
         info["heldout_log"] = str(heldout.path)
     diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,
                      {"model": _extended_summary(causes), **ext}, gain, info, series)
     info["seconds"] = time.perf_counter() - t0
     return diag
-
-
-def _forward_traj(replay: Replay, data: Data):
-    t, e = replay.forward(data, "held")
-    return t, e
 
 
 def _extended_summary(causes: list[Cause]) -> list[dict]:

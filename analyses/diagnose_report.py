@@ -173,16 +173,27 @@ def plots(diag, folder: Path) -> list[str]:
         ax.semilogy(f[1:], np.abs(np.fft.rfft(x))[1:] / len(x), label=names[i])
     ax.set_xlabel("frequency [Hz] (rows as sampled)"); ax.set_ylabel("|R(f)| [N m]"); ax.legend()
     fig.tight_layout(); fig.savefig(folder / "spectrum.png", dpi=90); plt.close(fig); out.append("spectrum.png")
-    # forward
+    # forward: error, and for a passive swing the trajectories themselves
     tn, en = S["f_nom"]; te, ee = S["f_ext"]
     if len(en):
-        fig, ax = plt.subplots(figsize=(9, 3.2))
+        rows = 2 if S.get("passive") else 1
+        fig, axes = plt.subplots(rows, 1, figsize=(9, 3.2 * rows), sharex=True, squeeze=False)
+        ax = axes[0, 0]
         j = int(np.argmax(np.sqrt(np.mean(en ** 2, axis=0))))
         ax.plot(tn, np.degrees(en[:, j]), ".", ms=2, label=f"nominal ({names[j]})")
         if len(ee):
             ax.plot(te, np.degrees(ee[:, j]), ".", ms=2, label="extended")
-        ax.set_xlabel("t [s]"); ax.set_ylabel("q_sim − q_meas [deg]"); ax.legend()
+        ax.set_ylabel("q_sim − q_meas [deg]"); ax.legend()
         ax.set_title("Forward simulation from the measured state, measured inputs (held-out part)")
+        if rows == 2:
+            qm = np.interp(tn, S["full_t"], S["full_q"][:, j])
+            axes[1, 0].plot(tn, np.degrees(qm), "k-", lw=1, label="measured")
+            axes[1, 0].plot(tn, np.degrees(qm + en[:, j]), "-", lw=1, label="nominal model")
+            if len(ee):
+                axes[1, 0].plot(te, np.degrees(np.interp(te, S["full_t"], S["full_q"][:, j]) + ee[:, j]), "-",
+                                lw=1, label="extended model")
+            axes[1, 0].set_ylabel(f"q {names[j]} [deg]"); axes[1, 0].legend()
+        axes[-1, 0].set_xlabel("t [s] (a held-out log is appended after the fit log)")
         fig.tight_layout(); fig.savefig(folder / "forward.png", dpi=90); plt.close(fig); out.append("forward.png")
     # gain
     fig, ax = plt.subplots(figsize=(8, 3))

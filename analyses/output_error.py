@@ -32,7 +32,6 @@ import itertools
 import math
 
 import numpy as np
-from scipy.optimize import minimize
 
 from hiro.analyses.effects import BY_NAME
 from hiro.analyses.replay import Data, Replay, Setup, progress
@@ -59,55 +58,6 @@ def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str
 
 def _free(params: dict) -> list[str]:
     return [k for k, v in params.items() if k not in FIXED_KEYS and isinstance(v, float)]
-
-
-def _optimise(setup, sensors, data, fixed, effect, where, p0: dict, ctx, max_iter: int = 40) -> tuple[dict, float]:
-    keys = _free(p0)
-    x0 = np.array([p0[k] for k in keys], float)
-    scale = np.where(np.abs(x0) > 0, np.abs(x0), 1e-3)
-    etype = BY_NAME[effect]
-
-    def unpack(x):
-        p = dict(p0)
-        p.update({k: float(v) for k, v in zip(keys, x * scale)})
-        return p
-
-    def cost(x):
-        p = unpack(x)
-        if not etype.plausible(p, ctx, where):
-            return 1e6
-        return forward_error(setup, sensors, data, fixed + [(effect, where, p)], "fit")[0]
-
-    res = minimize(cost, np.ones_like(x0), method="Nelder-Mead",
-                   options={"maxiter": max_iter * len(keys), "xatol": 1e-3, "fatol": 1e-10})
-    return unpack(res.x), float(res.fun)
-
-
-def _refine_all(setup, sensors, data, chosen: list[list], ctx, max_iter: int = 60) -> None:
-    """Joint Nelder-Mead refinement of every chosen cause's free parameters (in place)."""
-    layout = [(i, k) for i, c in enumerate(chosen) for k in _free(c[2])]
-    if not layout:
-        return
-    x0 = np.array([chosen[i][2][k] for i, k in layout])
-    scale = np.where(np.abs(x0) > 0, np.abs(x0), 1e-3)
-
-    def build(x):
-        out = [[c[0], c[1], dict(c[2])] for c in chosen]
-        for (i, k), v in zip(layout, x * scale):
-            out[i][2][k] = float(v)
-        return out
-
-    def cost(x):
-        cs = build(x)
-        if not all(BY_NAME[e].plausible(p, ctx, w) for e, w, p in cs):
-            return 1e6
-        return forward_error(setup, sensors, data, [tuple(c) for c in cs], "fit")[0]
-
-    res = minimize(cost, np.ones_like(x0), method="Nelder-Mead",
-                   options={"maxiter": max_iter * len(layout), "xatol": 1e-3, "fatol": 1e-10})
-    if res.fun <= cost(np.ones_like(x0)):
-        for c, new in zip(chosen, build(res.x)):
-            c[2] = new[2]
 
 
 def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, ctx, *,
