@@ -513,14 +513,17 @@ def _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now,
     return best
 
 
-def _structure(d: Data, r: np.ndarray, j: int) -> dict:
-    """Correlation of residual column ``j`` with candidate explanatory signals, and its main frequency."""
+def _structure(d: Data, r: np.ndarray, j: int, sensors: list[str] = ()) -> dict:
+    """Correlation of residual column ``j`` with candidate explanatory signals: sign(q̇), q̇, q, q̈, τ,
+    time and ``|F|`` of the sensors on the joint's own chain."""
     from hiro.analyses.effects import smooth_sign
 
     x = r[:, j]
     out = {}
     sig = {"sign(dq)": smooth_sign(d.dq[:, j]), "dq": d.dq[:, j], "q": d.q[:, j], "ddq": d.ddq[:, j],
            "tau": d.tau[:, j], "t": d.t}
+    for s in sensors:
+        sig[f"|F {s}|"] = np.linalg.norm(d.F[s], axis=1)
     for name, s in sig.items():
         if np.std(s) > 0 and np.std(x) > 0:
             out[name] = float(np.corrcoef(x, s)[0, 1])
@@ -620,7 +623,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
     for i, j in enumerate(nominal.joints):
         nom["tau"][j]["noise"] = float(sigma[i])
-        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i)
+        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i,
+                                                [s for s in own if i in own[s] and s in rows.F])
         nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
     # per-cause gain on its joints (held-out, tau) and headline gain
     for c in causes:
