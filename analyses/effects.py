@@ -42,6 +42,8 @@ import numpy as np
 EPS_V = 0.02
 #: A sensor whose force RMS is below this [N] is treated as unloaded in posture derivatives.
 LOADED_N = 0.05
+#: Largest plausible position-sensor error (offset, backlash, deflection) [rad].
+MAX_Q_ERROR = 0.3
 STRIBECK_VS = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
 
 
@@ -412,6 +414,9 @@ class EncoderOffset(_QSensor):
     def g(self, tau):
         return np.ones(len(tau))
 
+    def plausible(self, p, ctx, where):
+        return abs(p["delta"]) <= MAX_Q_ERROR  # beyond that it is not an offset but a wrong model
+
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
         replay.q_terms.append(lambda q, tau: _onecol(q.shape, j, np.full(len(q), p["delta"])))
@@ -428,7 +433,7 @@ class Backlash(_QSensor):
         return {"b": float(theta[0]), "tau_eps": hyper["tau_eps"]}
 
     def plausible(self, p, ctx, where):
-        return p["b"] > 0
+        return 0 < p["b"] <= MAX_Q_ERROR
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -445,7 +450,10 @@ class Compliance(_QSensor):
         return {"k": float(1.0 / theta[0]) if theta[0] != 0 else float("inf")}
 
     def plausible(self, p, ctx, where):
-        return 0 < p["k"] < float("inf")
+        if not 0 < p["k"] < float("inf"):
+            return False
+        tau = ctx.rows.tau[:, ctx.index[where]]
+        return float(np.max(np.abs(tau))) / p["k"] <= MAX_Q_ERROR
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
