@@ -19,6 +19,10 @@ from hiro.errors import OutputExistsError
 def _run(args: argparse.Namespace) -> int:
     from hiro.analyses.diagnose import diagnose
     from hiro.analyses.diagnose_report import diagnosis_json, summary_text, write_json, write_report
+    from hiro.errors import HiroInputError
+
+    if args.max_causes < 0:
+        raise HiroInputError(f"--max-causes must be >= 0, got {args.max_causes}")
 
     for out in (args.report, args.json if args.json not in (None, "-") else None):
         if out is not None and Path(out).exists() and not args.force:
