@@ -141,10 +141,6 @@ def _local(ctx: Context, name: str, j: int, phi_cols: list[np.ndarray], n_params
     return Candidate(name, ctx.replay.joints[j], np.array([j]), phi, n_params or phi.shape[-1], hyper or {})
 
 
-def _term(fn: Callable) -> Callable:
-    return fn
-
-
 class Coulomb(EffectType):
     name, param_names = "coulomb_friction", ("f_c",)
 
