@@ -361,6 +361,19 @@ PAIR_POOL = 10
 COLLINEAR = 0.95
 
 
+def _same_signature(c: Candidate, earlier: Candidate) -> bool:
+    """A one-parameter candidate whose regressor is (up to scale) that of an earlier, simpler one
+    on the same joints, e.g. the mass error of a link sitting on its joint's axis, which only adds
+    inertia about that axis: an armature. The data cannot tell them apart; the earlier name is kept."""
+    if c.phi.shape[2] != 1 or earlier.phi.shape[2] != 1 or not np.array_equal(np.sort(c.cols), np.sort(earlier.cols)):
+        return False
+    x = c.phi[:, np.argsort(c.cols), 0].ravel()
+    y = earlier.phi[:, np.argsort(earlier.cols), 0].ravel()
+    if np.std(x) == 0 or np.std(y) == 0:
+        return False
+    return abs(float(np.corrcoef(x, y)[0, 1])) > 0.999
+
+
 def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
     """Two one-joint candidates on the same joint whose regressors correlate above
     :data:`COLLINEAR` on the fit rows (e.g. a load-dependent friction when the torque is mostly
@@ -601,7 +614,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         for c in etype.candidates(ctx):
             if etype.scope == "joint" and not etype.expensive and c.cols[0] not in screen:
                 continue
-            if len(c.cols):
+            if len(c.cols) and not any(_same_signature(c, o) for o in cands):
                 cands.append(c)
     progress(f"{len(cands)} candidates; selecting", progress_on)
     if data.passive:

@@ -20,7 +20,8 @@ Where an effect lives:
 joint's torque is ``SNR ~ U(4, 10)`` times that joint's torque noise, measured on the clean run
 (the signature of a unit effect is computed with DART on the clean motion). A draw whose unit
 signature is too weak for the size cap (e.g. an encoder offset on a joint about the vertical,
-which gravity does not see) is redrawn: unobservable effects are not asked for.
+which gravity does not see), or a mass error whose signature is that of an armature (a link on
+its joint's axis), is redrawn: effects the data cannot show are not asked for.
 
 Noise (white, Gaussian): torque 0.02 N·m on arm joints, 5e-4 N·m on finger joints, 2e-3 N·m on
 the pendulum; position 2e-5 rad; force 5e-3 N.
@@ -232,6 +233,11 @@ def _size(rng, setup: str, log: Log, eff: str, where: str, rows: np.ndarray) -> 
         if size > CAPS[eff]:
             return None
         if eff == "mass_error":
+            # a link on its joint's axis only adds inertia about it: that is an armature, not
+            # something a log can call a mass error
+            arm = _unit_signature(setup, log, "armature", joint, rows)
+            if abs(np.corrcoef(sig.ravel(), arm.ravel())[0, 1]) > 0.999:
+                return None
             return Hidden(eff, where, {"scale": 1.0 + sign * size})
         return Hidden(eff, where, {"delta": sign * size})
     if eff == "sensor_bias":
