@@ -358,6 +358,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
 
 
 PAIR_POOL = 10
+GN_STEPS = 2
 COLLINEAR = 0.95
 
 
@@ -621,6 +622,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         causes = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
     else:
         causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
+        causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, verbose=progress_on)
     # ---- extended model and replays
     extended = Replay(setup, nominal.sensors)
     for c in causes:
@@ -700,6 +702,76 @@ def _own_joints(replay: Replay) -> dict[str, list[int]]:
         others = set().union(*[anc[o] for o in replay.sensors if o != s]) if len(replay.sensors) > 1 else set()
         out[s] = sorted(anc[s] - others)
     return out
+
+
+def _extended(setup, sensors, causes: list[Cause], rows) -> Replay:
+    rp = Replay(setup, sensors)
+    for c in causes:
+        BY_NAME[c.effect].apply(rp, c.where, c.params, rows)
+    return rp
+
+
+def _gauss_newton(setup, sensors, ctx, fitter, cs: list[Cause], rows, nf, sigma, steps: int = GN_STEPS):
+    """Refine the causes' parameters on the exact (DART) residual of the extended model: the
+    regressors are first order, so a step ``Δθ = LS(Φ, r_exact)`` is a Gauss-Newton step. Returns
+    the causes and their exact residual (n, n_dof)."""
+    res = _extended(setup, sensors, cs, rows).residual(rows)
+    for _ in range(steps):
+        deltas = fitter.solve([x.cand for x in cs], res)
+        trial = [Cause(x.effect, x.where, BY_NAME[x.effect].params(x.theta + d, x.cand.hyper, ctx, x.where),
+                       x.evidence, x.gain, x.cand, x.theta + d, x.visible) for x, d in zip(cs, deltas)]
+        if not _plausible_all(ctx, [x.cand for x in trial], [x.theta for x in trial]):
+            break
+        res_t = _extended(setup, sensors, trial, rows).residual(rows)
+        if np.sum((res_t[:nf] / sigma) ** 2) >= np.sum((res[:nf] / sigma) ** 2):
+            break
+        cs, res = trial, res_t
+    return cs, res
+
+
+def exact_prune(setup, sensors, ctx, causes: list[Cause], r, rows, nf, sigma, *, verbose=False) -> list[Cause]:
+    """Check the linear selection against the exact model: with every cause applied to DART, a
+    cause whose removal (the others re-fitted) raises the held-out weighted RMS of the joints where
+    it shows by less than :data:`MIN_REDUCTION` is dropped (a term the first-order regressors
+    needed for a cross effect, e.g. an armature standing in for mass error × encoder offset); the
+    survivors' parameters are then refined by Gauss-Newton on the exact residual."""
+    if not causes:
+        return causes
+    fitter = _Fitter(r, nf, sigma)
+    n_dof = r.shape[1]
+
+    def refit(cs):
+        ths = fitter.solve([c.cand for c in cs])
+        out = []
+        for c, th in zip(cs, ths):
+            p = BY_NAME[c.effect].params(th, c.cand.hyper, ctx, c.where)
+            out.append(Cause(c.effect, c.where, p, c.evidence, c.gain, c.cand, th, c.visible))
+        return out
+
+    def wrms(res, cols):
+        return float(np.sqrt(np.mean((res[nf:][:, cols] / sigma[cols]) ** 2)))
+
+    changed = True
+    while changed and len(causes) >= 2:
+        changed = False
+        full = _extended(setup, sensors, causes, rows).residual(rows)
+        for i, c in enumerate(causes):
+            rest = refit(causes[:i] + causes[i + 1:])
+            if not _plausible_all(ctx, [x.cand for x in rest], [x.theta for x in rest]):
+                continue
+            rest, wo = _gauss_newton(setup, sensors, ctx, fitter, rest, rows, nf, sigma)
+            cols = c.visible if c.visible is not None else c.cand.cols
+            if 1 - wrms(full, cols) / max(wrms(wo, cols), 1e-300) < MIN_REDUCTION:
+                if verbose:
+                    progress(f"dropped {c.effect} at {c.where}: not needed once the others act exactly", True)
+                causes = rest
+                for x in causes:
+                    contrib = fitter.contribution(x.cand, x.theta, n_dof)
+                    x.visible = visible_columns(contrib[:nf], sigma)
+                changed = True
+                break
+    causes, _ = _gauss_newton(setup, sensors, ctx, fitter, causes, rows, nf, sigma)
+    return causes
 
 
 def _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, verbose) -> list[Cause]:
