@@ -340,10 +340,15 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
             without = residual_without(i)
             st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
             if not _eligible(st, c.cand.n_params, len(r) - nf):
+                rest = [x.cand for j, x in enumerate(chosen) if j != i]
+                if not _plausible_all(ctx, rest, fitter.solve(rest)):
+                    continue  # the others need it to stay physical: keep it
                 chosen.pop(i)
                 cur = refit()
                 changed = True
                 break
+    if len(chosen) > 1:
+        cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
     # final parameters from the joint refit, evidence of each cause given the others
     cur = refit()
     for i, c in enumerate(chosen):
@@ -622,7 +627,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         causes = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
     else:
         causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
-        causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, verbose=progress_on)
+        causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
     # ---- extended model and replays
     extended = Replay(setup, nominal.sensors)
     for c in causes:
@@ -729,7 +734,7 @@ def _gauss_newton(setup, sensors, ctx, fitter, cs: list[Cause], rows, nf, sigma,
     return cs, res
 
 
-def exact_prune(setup, sensors, ctx, causes: list[Cause], r, rows, nf, sigma, *, verbose=False) -> list[Cause]:
+def exact_prune(setup, sensors, ctx, causes: list[Cause], r, rows, nf, sigma, *, cands=(), verbose=False) -> list[Cause]:
     """Check the linear selection against the exact model: with every cause applied to DART, a
     cause whose removal (the others re-fitted) raises the held-out weighted RMS of the joints where
     it shows by less than :data:`MIN_REDUCTION` is dropped (a term the first-order regressors
@@ -751,6 +756,27 @@ def exact_prune(setup, sensors, ctx, causes: list[Cause], r, rows, nf, sigma, *,
     def wrms(res, cols):
         return float(np.sqrt(np.mean((res[nf:][:, cols] / sigma[cols]) ** 2)))
 
+    # simplify: a law of the same family with fewer parameters (a spring -> an offset) that does as
+    # well once every cause acts exactly
+    for i in range(len(causes)):
+        c = causes[i]
+        simpler = [x for x in cands if x.where == c.where and _family(x.effect) == _family(c.effect)
+                   and _family(c.effect) in FAMILIES and x.n_params < c.cand.n_params]
+        if not simpler or len(causes) < 2:
+            continue
+        full = _extended(setup, sensors, causes, rows).residual(rows)
+        cols = np.unique(np.concatenate([x.visible if x.visible is not None else x.cand.cols for x in causes]))
+        for x in simpler:
+            trial = causes[:i] + [Cause(x.effect, x.where, {}, dict(c.evidence), {}, x, None, c.visible)] + causes[i + 1:]
+            trial = refit(trial)
+            if not _plausible_all(ctx, [y.cand for y in trial], [y.theta for y in trial]):
+                continue
+            trial, res = _gauss_newton(setup, sensors, ctx, fitter, trial, rows, nf, sigma)
+            if wrms(res, cols) <= (1 + SIMPLER_TOLERANCE / 5) * wrms(full, cols):
+                if verbose:
+                    progress(f"simplified {c.effect} -> {x.effect} at {c.where}", True)
+                causes = trial
+                break
     changed = True
     while changed and len(causes) >= 2:
         changed = False
