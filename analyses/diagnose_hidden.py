@@ -21,7 +21,9 @@ joint's torque is ``SNR ~ U(4, 10)`` times that joint's torque noise, measured o
 (the signature of a unit effect is computed with DART on the clean motion). A draw whose unit
 signature is too weak for the size cap (e.g. an encoder offset on a joint about the vertical,
 which gravity does not see), or a mass error whose signature is that of an armature (a link on
-its joint's axis), is redrawn: effects the data cannot show are not asked for.
+its joint's axis), is redrawn: effects the data cannot show are not asked for. Two effects are
+never a force-sensor effect and a joint effect on the same finger: a held finger hardly moves,
+so its sensor bias and offsets on its own joints are the same torques.
 
 Noise (white, Gaussian): torque 0.02 N·m on arm joints, 5e-4 N·m on finger joints, 2e-3 N·m on
 the pendulum; position 2e-5 rad; force 5e-3 N.
@@ -188,10 +190,18 @@ def _draw_effects(rng, setup: str, base: Log, k: int) -> list[Hidden]:
             continue
         if eff in ("sensor_bias", "sensor_scale") and any(h.effect.startswith("sensor") for h in out):
             continue
+        if any(_same_finger(h.where, where) and (h.effect.startswith("sensor") != eff.startswith("sensor"))
+               for h in out):
+            continue  # a sensor effect and a joint effect on the same finger: not separable (see module doc)
         h = _size(rng, setup, base, eff, where, rows)
         if h is not None:
             out.append(h)
     return out
+
+
+def _same_finger(a: str, b: str) -> bool:
+    fa, fb = a.split("_")[0], b.split("_")[0]
+    return fa == fb and fa not in ("arm", "servo", "pendulum")
 
 
 def _size(rng, setup: str, log: Log, eff: str, where: str, rows: np.ndarray) -> Hidden | None:
