@@ -103,3 +103,17 @@ def test_log_read_back_is_unchanged_by_diagnosis(pendulum_log):
     diagnose(log, keep_series=False)
     assert hashlib.sha256(log.read_bytes()).hexdigest() == digest
     assert np.isfinite(read_log(log).q["servo"]).all()
+
+
+def test_knife_report_has_sensor_replay(tmp_path):
+    """With the knife the fingertip sensors read contact forces: replay (c) and its plot."""
+    from hiro.analyses.diagnose_report import write_report
+
+    case = draw(7301, duration=4.0, setups=("hiro3+knife",), clean=True)
+    d = diagnose(case.log)
+    held = [f"{f}_sensor" for f in case.log.sidecar["fingers"]]
+    for s in held:
+        assert s in d.nominal["force"], d.nominal["force"].keys()
+        assert d.nominal["force"][s]["heldout"] < 0.1  # N: the model explains the readings (noise 5 mN, 0.5 mN m)
+    write_report(tmp_path / "rep", d)
+    assert (tmp_path / "rep" / "sensors.png").is_file()
