@@ -22,8 +22,11 @@ estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter ap
 ``segments`` (all rows when absent) are analysed; rows where every joint is at rest
 (``|q̇| <`` :data:`V_STILL` = 0.01 rad/s: static friction holds any torque there) are left out of
 the fits; at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
-a *fit* part and a *held-out* part with half of the moving rows each (so a decaying free swing is
-split into two informative parts); the forward replay of the held-out part runs to the end.
+a *fit* part and a *held-out* part with half of the moving rows each; a single **passive** log
+(a decaying free swing, where halves in time would put the large swings in one part and the small
+ones in the other) is instead split into alternating blocks of :data:`BLOCK_S` = 0.5 s, each
+held-out block forward-simulated from its own measured start; with a second log
+(``--heldout``), that whole log is the held-out part.
 
 **Inverse dynamics (replay a).** ``τ_ID = M(q) q̈ + h(q, q̇) + D q̇ + Σ_s J_sᵀ R_s F_s`` [N·m], shape
 (n_rows, n_dof), from ``skeleton.computeInverseDynamics`` with the measured sensor forces as
@@ -60,6 +63,7 @@ MAX_ROWS = 2000
 WINDOW_S = 0.25
 MAX_FORWARD_S = 8.0
 V_STILL = 0.01
+BLOCK_S = 0.5
 
 BUILTIN = {
     "hiro3": "HIRO III alone (hiro/data/hiro3.urdf)",
@@ -157,13 +161,14 @@ class Data:
     full_tau: np.ndarray
     full_F: dict[str, np.ndarray]
     t_split: float
+    masks: dict | None = None  # part -> bool mask over the full series (interleaved blocks)
 
     def take(self, idx: np.ndarray) -> "Data":
         """A view of the rows ``idx`` (full series unchanged)."""
         g = lambda a: a[idx]  # noqa: E731
         return Data(self.joints, g(self.t), g(self.q), g(self.dq), g(self.ddq), g(self.tau), g(self.dtau),
                     {s: g(v) for s, v in self.F.items()}, np.arange(0), np.arange(0), self.dt, self.passive,
-                    self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split)
+                    self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split, self.masks)
 
 
 GAP_S = 1.0
@@ -257,11 +262,23 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     fit_rows, held_rows = rows[rows < split], rows[rows >= split]
     if len(fit_rows) < 10 or len(held_rows) < 10:
         raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
+    passive = bool(np.all(tau == 0.0))
+    masks = None
+    t_split = float(tt[split]) if split < len(tt) else float(tt[-1])
+    if passive and split_at is None:
+        # one passive log: alternate blocks of BLOCK_S for fit and held-out, so that both parts see
+        # the large and the small swings (a free swing decays; halves in time would not)
+        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S).astype(int)
+        span = (tt >= tt[rows[0]]) & (tt <= tt[rows[-1]])
+        masks = {"fit": span & (blk % 2 == 0), "held": span & (blk % 2 == 1)}
+        fit_rows, held_rows = rows[masks["fit"][rows]], rows[masks["held"][rows]]
+        t_split = float("nan")
+        if len(fit_rows) < 10 or len(held_rows) < 10:
+            raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
-    passive = bool(np.all(tau == 0.0))
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
-                tt, q, dq, tau, Fi, float(tt[split]) if split < len(tt) else float(tt[-1]))
+                tt, q, dq, tau, Fi, t_split, masks)
     return data
 
 
@@ -400,8 +417,9 @@ class Replay:
         sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
         if len(sel) < 3:
             return np.zeros(0), np.zeros((0, len(self.joints)))
-        # contiguous pieces of the full series in this span
-        pieces = [(a, b) for a, b in _runs((ft >= t_lo) & (ft <= t_hi)) if b - a > 2]
+        # contiguous pieces of the full series in this span (or in this part's blocks)
+        span = d.masks[part] if d.masks and part in d.masks else (ft >= t_lo) & (ft <= t_hi)
+        pieces = [(a, b) for a, b in _runs(span) if b - a > 2]
         pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
         win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
         windows = []
