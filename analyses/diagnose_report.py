@@ -77,7 +77,9 @@ def write_json(path: str | Path, diag, *, force: bool = False) -> Path:
 def summary_text(diag) -> str:
     """The human-readable summary (also printed by ``hiro diagnose``)."""
     lines = [f"hiro diagnose: {diag.log}", f"model: {diag.model}   rows: {diag.info['rows_fit']} fit, "
-             f"{diag.info['rows_heldout']} held out (split at t = {diag.info['t_split']:.3f} s)"
+             f"{diag.info['rows_heldout']} held out ("
+             + (f"split at t = {diag.info['t_split']:.3f} s)" if math.isfinite(diag.info['t_split'])
+                else "alternating 0.5 s blocks)")
              + (f", held-out log {diag.info['heldout_log']}" if diag.info.get("heldout_log") else ""),
              f"filter: {diag.info['filter']}", "", "What the nominal model gets wrong (inverse dynamics, held-out RMS):"]
     tau = diag.nominal["tau"]
