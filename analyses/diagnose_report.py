@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hiro.atomic import write_atomic
 from hiro.errors import OutputExistsError
 
 N_WORST = 4
@@ -61,16 +62,7 @@ def write_json(path: str | Path, diag, *, force: bool = False) -> Path:
     path = Path(path)
     if path.exists() and not force:
         raise OutputExistsError(f"{path}: exists already (use --force to overwrite)")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(diagnosis_json(diag))
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_atomic(path, diagnosis_json(diag))
     return path
 
 

@@ -23,15 +23,14 @@ from __future__ import annotations
 import io
 import json
 import math
-import os
 import re
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable
 
 import numpy as np
 
+from hiro.atomic import write_atomic
 from hiro.errors import LogFormatError, OutputExistsError
 
 FORMAT = "hiro-log/1"
@@ -349,19 +348,6 @@ def _fmt_table(cols: list[np.ndarray]) -> str:
     return text
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def write_log(path: str | Path, log: Log, *, force: bool = True) -> Path:
     """Write ``log`` as ``path`` (CSV) and its sidecar (same stem, ``.json``), each atomically.
 
@@ -389,8 +375,8 @@ def write_log(path: str | Path, log: Log, *, force: bool = True) -> Path:
     text = ",".join(header) + "\n" + _fmt_table(cols)
     side = dict(log.sidecar)
     side["format"] = FORMAT
-    _atomic_write(path, text)
-    _atomic_write(sidecar_path(path), json.dumps(side, indent=2, default=_json_default) + "\n")
+    write_atomic(path, text)
+    write_atomic(sidecar_path(path), json.dumps(side, indent=2, default=_json_default) + "\n")
     return path
 
 
