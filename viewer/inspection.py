@@ -122,14 +122,6 @@ def set_camera(vis, distance: float = 0.25) -> None:
 
 # ---------------------------------------------------------------- from an assembly
 
-def tool_skeleton(asm):
-    """The tool skeleton of an assembly (None without a tool)."""
-    sk = getattr(asm, "tool_skel", None)
-    if sk is None and getattr(asm, "tool", None) is not None:
-        sk = getattr(asm.tool, "skeleton", None) or getattr(asm.tool, "skel", None)
-    return sk
-
-
 def contact_forces_base(asm, forces: dict[str, np.ndarray]) -> np.ndarray:
     """f_C (3n,) [N] in Σ_b, in ``asm.pairs`` order, from sensor-frame readings
     ``<finger>_sensor -> (3,)`` (missing fingers count as zero)."""
@@ -149,7 +141,7 @@ def gravity_wrench(asm, h: float = 1e-6) -> np.ndarray:
     v_tool = [ᵇṗ, ᵇω, θ̇] — central differences of :meth:`ToolKinematics.move` (error O(h²)),
     the tool state restored afterwards."""
     tool = asm.tool
-    skel = tool_skeleton(asm)
+    skel = asm.tool_skel
     g = np.asarray(asm.world.getGravity(), float)
     q0 = skel.getPositions().copy()
 
@@ -213,7 +205,7 @@ def inspect_assembly(asm, forces: dict[str, np.ndarray] | None = None, *, f_C=No
         raise ValueError(f"f_C has {f_C.size} entries, the assembly has {len(pairs)} contacts (3 each)")
     ins = Inspection(connected=dict(asm.assignment))
     fw = f_C.reshape(-1, 3) @ R_wb.T  # world frame
-    tool = tool_skeleton(asm)
+    tool = asm.tool_skel
     origin = hand.p_wb.copy()
     F = M = None
     if tool is not None:

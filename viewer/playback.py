@@ -33,7 +33,7 @@ from hiro.errors import HiroInputError
 
 from .arrows import arrow_frames, auto_scale
 from .inspection import (FINGER_FORCE_STYLE, TOOL_FORCE_STYLE, TOOL_MOMENT_STYLE, finger_style,
-                         set_camera, tool_skeleton)
+                         set_camera)
 from .scene import Scene, skeletons_of
 
 DISPLAY_FPS = 30.0
@@ -222,7 +222,7 @@ def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "h
         entry = per_skel.setdefault(id(sk), (sk, [], []))
         entry[1].append(idx)
         entry[2].append(_interp(times, t, y))
-    tool = tool_skeleton(asm) if asm is not None else None
+    tool = asm.tool_skel if asm is not None else None
     tool_logged = tool is not None and id(tool) in per_skel and len(per_skel[id(tool)][1]) == tool.getNumDofs()
     closes_loop = tool is not None and not tool_logged and bool(connected)
     if tool is not None:
@@ -315,7 +315,7 @@ def draw_playback(vis, pb: Playback, *, root: str = "hiro", play: bool = True) -
 
 def playback_centre(model: Model) -> np.ndarray:
     """Where the camera looks: the tool origin, else the hand base, else 0 (current state)."""
-    tool = tool_skeleton(model.asm) if model.asm is not None else None
+    tool = model.asm.tool_skel if model.asm is not None else None
     if tool is not None:
         return np.asarray(tool.getRootBodyNode().getWorldTransform().translation(), float)
     for sk in skeletons_of(model.world):
