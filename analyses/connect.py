@@ -28,7 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hiro.analyses.mobility import RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous
+from hiro.analyses.mobility import (RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous,
+                                    min_fingers_for)
 from hiro.analyses.performance import DEFAULT_VARIANT, VARIANTS, conditioning, scale_vector, w_a_all, w_q
 from hiro.analyses.region import sample_region
 from hiro.assembly import load_robot
@@ -36,7 +37,7 @@ from hiro.errors import HiroInputError
 from hiro.ik import solve_finger_ik
 from hiro.kinematics import Hand, ToolKinematics, check_finger
 from hiro.params import load_params, value
-from hiro.robot import FINGERS
+from hiro.robot import FINGERS, finger_joints
 from hiro.tooldesc import ToolSpec, load_tool
 
 LIMIT_TOL = 1e-6  # rad: a joint this close to its limit is "on" it
@@ -199,7 +200,7 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
             mob = mob_by_set[tuple(fnames)] = count_mobility(robot, tskel, fnames)
             for cs in itertools.permutations(range(nc), n):
                 sets.append(_evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant,
-                                      min_reach, origin0, joint_names, L, spec))
+                                      min_reach, origin0, joint_names, L, hand))
     # 3. choose
     ok = [s for s in sets if s.verdict == "ok"]
     chosen = None
@@ -213,7 +214,7 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
 
 
 def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, min_reach, origin0,
-              joint_names, L, spec) -> SetResult:
+              joint_names, L, hand) -> SetResult:
     n = len(fs)
     fnames = [pool[i] for i in fs]
     cnames = [contacts[i] for i in cs]
@@ -246,7 +247,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
     if not mob.requirement_3:
         return result("rejected", "requirement",
                       f"requirement (3) fails: D = {mob.D} < M = {mob.M} (k = {mob.F_tool - 6} tool joints need "
-                      f"3n - 6 >= k, i.e. at least {_nmin(mob.F_tool - 6)} fingers)")
+                      f"3n - 6 >= k, i.e. at least {min_fingers_for(mob.F_tool - 6)} fingers)")
     if inst.idle:
         # a property of the tool and its contacts (D_tool), whatever the fingers reach
         words = describe_idle(inst.idle[0], cnames, Cb[0, ci], origin0, joint_names, L)
@@ -289,8 +290,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
         i = int(np.argmax(lim))
         f = fnames[i]
         q = q0[i]
-        from hiro.robot import finger_joints
-        lo, hi = table_limits(f)
+        lo, hi = hand.lower[f], hand.upper[f]
         j = int(np.argmax(np.minimum(np.abs(q - lo), np.abs(hi - q)) < LIMIT_TOL))
         side = "lower" if abs(q[j] - lo[j]) < LIMIT_TOL else "upper"
         return result("rejected", "joint_limit",
@@ -298,22 +298,6 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
                       f"at the nominal pose", **common)
     worst = int(idx[int(np.argmin(pi_all))])
     return result("ok", "ok", "ok", pi=float(np.min(pi_all)), pi_med=float(np.median(pi_all)), worst=worst, **common)
-
-
-_LIMITS: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def table_limits(finger: str):
-    if not _LIMITS:
-        h = Hand(load_robot())
-        for f in FINGERS:
-            _LIMITS[f] = (h.lower[f], h.upper[f])
-    return _LIMITS[finger]
-
-
-def _nmin(k: int) -> int:
-    from hiro.analyses.mobility import min_fingers_for
-    return min_fingers_for(k)
 
 
 def _blockdiag(blocks: np.ndarray) -> np.ndarray:
