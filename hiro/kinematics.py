@@ -49,9 +49,10 @@ def iso(T: np.ndarray) -> dart.math.Isometry3:
     return dart.math.Isometry3(np.asarray(T, float))
 
 
-def check_finger(name: str) -> str:
+def check_finger(name: str, arg: str = "--fingers") -> str:
+    """``name`` if HIRO III has that finger, else :class:`UnknownFingerError` naming ``arg``."""
     if name not in FINGERS:
-        raise UnknownFingerError(f"unknown finger {name!r}; HIRO III has {', '.join(FINGERS)}")
+        raise UnknownFingerError(f"{arg}: unknown finger {name!r}; HIRO III has {', '.join(FINGERS)}")
     return name
 
 
