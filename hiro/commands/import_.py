@@ -6,29 +6,20 @@
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 
-from hiro.errors import OutputExistsError
+from hiro.commands._logout import new_log_path, write_and_report
 
 
 def _bam(args: argparse.Namespace) -> int:
     from hiro.analyses.bam import import_bam
-    from hiro.logfile import write_log
 
-    out = Path(args.out)
-    if out.exists() and not args.force:
-        raise OutputExistsError(f"{out}: exists already (use --force to overwrite)")
+    out = new_log_path(args.out, args.force)
     log = import_bam(args.file)
-    write_log(out, log)
     seg = log.sidecar.get("segments", [])
     summary = {"log": str(out), "rows": log.n, "model": log.sidecar["model"], "segments": seg}
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        extra = f", free swing {seg[0]['t0']:.3f}-{seg[0]['t1']:.3f} s" if seg else ""
-        print(f"wrote {out} ({log.n} rows, model {summary['model']}{extra})")
-    return 0
+    extra = f", free swing {seg[0]['t0']:.3f}-{seg[0]['t1']:.3f} s" if seg else ""
+    return write_and_report(out, log, summary, f"wrote {out} ({log.n} rows, model {summary['model']}{extra})",
+                            args.json)
 
 
 def register(sub) -> None:

@@ -8,28 +8,19 @@ added as sibling sub-commands of ``simulate``.
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 
-from hiro.errors import OutputExistsError
+from hiro.commands._logout import new_log_path, write_and_report
 
 
 def _excitation(args: argparse.Namespace) -> int:
-    from hiro.logfile import write_log
     from hiro.simulate import simulate_excitation
 
-    out = Path(args.out)
-    if out.exists() and not args.force:
-        raise OutputExistsError(f"{out}: exists already (use --force to overwrite)")
+    out = new_log_path(args.out, args.force)
     log = simulate_excitation(args.duration, args.seed, args.tool, dt=args.dt, progress=not args.quiet)
-    write_log(out, log)
     summary = {"log": str(out), "sidecar": str(out.with_suffix(".json")), "rows": log.n,
                "joints": len(log.joints), "sensors": log.sensors, "model": log.sidecar["model"]}
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        print(f"wrote {out} ({log.n} rows, {len(log.joints)} joints, {len(log.sensors)} sensors, model {summary['model']})")
-    return 0
+    line = f"wrote {out} ({log.n} rows, {len(log.joints)} joints, {len(log.sensors)} sensors, model {summary['model']})"
+    return write_and_report(out, log, summary, line, args.json)
 
 
 def register(sub) -> None:
