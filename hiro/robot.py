@@ -120,14 +120,16 @@ def urdf_text(params: dict | None = None) -> str:
     arm_arm = float(v("arm.rotor_inertia")) * np.asarray(v("arm.gear_ratio"), float) ** 2
     damping = v("arm.damping")
     effort = v("arm.effort")
-    lengths = [0.0, float(v("arm.upper_arm")), float(v("arm.forearm")), 0.0, 0.0, 0.0]
+    # Link i spans from joint i to joint i+1 (the hand base after arm_l6): arm_l2 is the upper arm
+    # (arm_j2 -> arm_j3), arm_l3 the forearm (arm_j3 -> arm_j4), arm_l6 the wrist -> hand base.
+    lengths = [0.0, float(v("arm.upper_arm")), float(v("arm.forearm")), 0.0, 0.0, float(v("arm.wrist_to_hand"))]
     origins = [v("arm.base_position"), [0, 0, 0], [lengths[1], 0, 0], [lengths[2], 0, 0], [0, 0, 0], [0, 0, 0]]
     parent = "arm_base"
     for i in range(6):
         child = f"arm_l{i+1}"
         out.append(_revolute(f"arm_j{i+1}", parent, child, origins[i], (0, 0, 0), axes[i],
                              lo[i], hi[i], effort[i], damping[i]))
-        out.append(_link(child, masses[i], lengths[i + 1] if i + 1 < 6 else 0.0, 0.025, "arm"))
+        out.append(_link(child, masses[i], lengths[i], 0.025, "arm"))
         out.append(_rotor_link(f"{child}_rotor", arm_arm[i], axes[i]))
         out.append(_fixed(f"{child}_rotor_fix", child, f"{child}_rotor", [0, 0, 0]))
         parent = child
@@ -135,7 +137,7 @@ def urdf_text(params: dict | None = None) -> str:
     hb_mass = float(v("arm.hand_base_mass"))
     hb_I = np.diag([hb_mass * (palm[1] ** 2 + palm[2] ** 2), hb_mass * (palm[0] ** 2 + palm[2] ** 2),
                     hb_mass * (palm[0] ** 2 + palm[1] ** 2)]) / 12.0
-    out.append(_fixed("wrist_to_hand", "arm_l6", "hand_base", [v("arm.wrist_to_hand"), 0, 0]))
+    out.append(_fixed("wrist_to_hand", "arm_l6", "hand_base", [lengths[5], 0, 0]))
     out.append('  <link name="hand_base">\n' + _inertial(hb_mass, [palm[0] / 2, 0, -palm[2] / 2], hb_I)
                + f'    <visual><origin xyz="{palm[0]/2:.9g} 0 {-palm[2]/2:.9g}"/><geometry><box size="{_fmt(palm)}"/>'
                "</geometry><material name=\"hand\"/></visual>\n  </link>\n")

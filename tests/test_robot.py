@@ -62,3 +62,53 @@ def test_armature_on_a_model_without_rotor_bodies(tmp_path):
     assert get_armature(sk, "j") == pytest.approx(2e-3, rel=1e-6)
     with pytest.raises(HiroInputError, match="no joint 'nope'"):
         set_armature(sk, "nope", 1e-3)
+
+
+def _segment_distance(p, a, b):
+    """Distance of point p from the segment a-b, and the parameter of the nearest point."""
+    d = b - a
+    s = 0.0 if d @ d < 1e-18 else float(np.clip((p - a) @ d / (d @ d), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + s * d))), s
+
+
+def test_arm_links_lie_between_their_joint_and_the_next():
+    """Each arm link's centre of mass and visual lie on the segment from its joint to the next joint
+    (the hand base after arm_l6), at a nominal, non-straight pose; the visuals chain end to end."""
+    import dartpy as dart
+
+    sk = load_skeleton(hiro_urdf_path())
+    P = load_params()
+    for j, q in zip(("arm_j1", "arm_j2", "arm_j3", "arm_j4", "arm_j5", "arm_j6"),
+                    np.radians(value(P, "arm.nominal_deg"))):
+        sk.getDof(j).setPosition(float(q))
+    origins = [sk.getJoint(f"arm_j{i}").getChildBodyNode().getTransform().multiply(
+        sk.getJoint(f"arm_j{i}").getTransformFromChildBodyNode()).translation() for i in range(1, 7)]
+    origins.append(sk.getBodyNode("hand_base").getTransform().translation())
+    lengths = {2: value(P, "arm.upper_arm"), 3: value(P, "arm.forearm"), 6: value(P, "arm.wrist_to_hand")}
+    ends = []
+    for i in range(1, 7):
+        body = sk.getBodyNode(f"arm_l{i}")
+        a, b = origins[i - 1], origins[i]
+        assert np.linalg.norm(b - a) == pytest.approx(lengths.get(i, 0.0), abs=1e-9)
+        dist, s = _segment_distance(body.getCOM(), a, b)
+        assert dist < 1e-9, f"arm_l{i}: centre of mass {dist * 1e3:.1f} mm off its segment"
+        if lengths.get(i, 0.0) > 0:
+            assert s == pytest.approx(0.5, abs=1e-6)
+        for k in range(body.getNumShapeNodes()):
+            node = body.getShapeNode(k)
+            shape = node.getShape()
+            if not isinstance(shape, dart.dynamics.CylinderShape):
+                continue
+            T = node.getWorldTransform()
+            axis = T.rotation() @ np.array([0.0, 0.0, 1.0])
+            c = T.translation()
+            h = shape.getHeight()
+            p0, p1 = c - axis * h / 2, c + axis * h / 2
+            assert h == pytest.approx(np.linalg.norm(b - a), abs=1e-9), f"arm_l{i}: visual length"
+            assert min(np.linalg.norm(p0 - a) + np.linalg.norm(p1 - b),
+                       np.linalg.norm(p1 - a) + np.linalg.norm(p0 - b)) < 1e-9, f"arm_l{i}: visual off its segment"
+            ends.append((p0, p1))
+    assert len(ends) == 3, "upper arm, forearm and wrist each have one cylinder"
+    # connected: each cylinder touches the next one's end
+    for (a0, a1), (b0, b1) in zip(ends, ends[1:]):
+        assert min(np.linalg.norm(x - y) for x in (a0, a1) for y in (b0, b1)) < 1e-9

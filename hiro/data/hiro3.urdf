@@ -12,8 +12,7 @@
   </link>
   <joint name="arm_j1" type="revolute"><parent link="arm_base"/><child link="arm_l1"/><origin xyz="-0.426 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.57079633" upper="1.57079633" effort="20" velocity="10"/><dynamics damping="2" friction="0"/></joint>
   <link name="arm_l1">
-    <inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="0.6"/><inertia ixx="0.0001875" ixy="0" ixz="0" iyy="0.00209375" iyz="0" izz="0.00209375"/></inertial>
-    <visual><origin xyz="0.1 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.025" length="0.2"/></geometry><material name="arm"/></visual>
+    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.6"/><inertia ixx="0.0001875" ixy="0" ixz="0" iyy="9.38e-05" iyz="0" izz="9.38e-05"/></inertial>
   </link>
   <link name="arm_l1_rotor">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1e-06"/><inertia ixx="1e-05" ixy="0" ixz="0" iyy="1e-05" iyz="0" izz="0.01"/></inertial>
@@ -30,7 +29,8 @@
   <joint name="arm_l2_rotor_fix" type="fixed"><parent link="arm_l2"/><child link="arm_l2_rotor"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <joint name="arm_j3" type="revolute"><parent link="arm_l2"/><child link="arm_l3"/><origin xyz="0.2 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="0" upper="2.35619449" effort="15" velocity="10"/><dynamics damping="1.5" friction="0"/></joint>
   <link name="arm_l3">
-    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.8"/><inertia ixx="0.00025" ixy="0" ixz="0" iyy="0.000125066667" iyz="0" izz="0.000125066667"/></inertial>
+    <inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="0.8"/><inertia ixx="0.00025" ixy="0" ixz="0" iyy="0.00279166667" iyz="0" izz="0.00279166667"/></inertial>
+    <visual><origin xyz="0.1 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.025" length="0.2"/></geometry><material name="arm"/></visual>
   </link>
   <link name="arm_l3_rotor">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1e-06"/><inertia ixx="1e-05" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="1e-05"/></inertial>
@@ -54,7 +54,8 @@
   <joint name="arm_l5_rotor_fix" type="fixed"><parent link="arm_l5"/><child link="arm_l5_rotor"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <joint name="arm_j6" type="revolute"><parent link="arm_l5"/><child link="arm_l6"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-1.57079633" upper="1.57079633" effort="5" velocity="10"/><dynamics damping="0.5" friction="0"/></joint>
   <link name="arm_l6">
-    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.15"/><inertia ixx="4.6875e-05" ixy="0" ixz="0" iyy="2.345e-05" iyz="0" izz="2.345e-05"/></inertial>
+    <inertial><origin xyz="0.025 0 0" rpy="0 0 0"/><mass value="0.15"/><inertia ixx="4.6875e-05" ixy="0" ixz="0" iyy="5.46875e-05" iyz="0" izz="5.46875e-05"/></inertial>
+    <visual><origin xyz="0.025 0 0" rpy="0 1.5707963267949 0"/><geometry><cylinder radius="0.025" length="0.05"/></geometry><material name="arm"/></visual>
   </link>
   <link name="arm_l6_rotor">
     <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1e-06"/><inertia ixx="0.0064" ixy="0" ixz="0" iyy="6.4e-06" iyz="0" izz="6.4e-06"/></inertial>
