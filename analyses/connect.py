@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg import block_diag
 
 from hiro.analyses.mobility import (RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous,
                                     min_fingers_for)
@@ -301,11 +302,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
 
 
 def _blockdiag(blocks: np.ndarray) -> np.ndarray:
-    n = blocks.shape[0]
-    out = np.zeros((3 * n, 3 * n))
-    for i in range(n):
-        out[3 * i:3 * i + 3, 3 * i:3 * i + 3] = blocks[i]
-    return out
+    return block_diag(*blocks)
 
 
 def format_result(res: ConnectResult, *, all_sets: bool = False) -> str:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.kinematics import so3_exp
+from hiro.rotations import exp as so3_exp
 from hiro.tooldesc import ToolSpec
 
 
@@ -36,7 +36,7 @@ def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | Non
     box = np.asarray(reg["box_half"], float)
     cone = math.radians(reg["cone_deg"])
     spin = math.radians(reg["spin_deg"])
-    span = float(reg.get("joint_span", 0.25) if joint_span is None else joint_span)
+    span = float(reg["joint_span"] if joint_span is None else joint_span)
     poses = np.repeat(spec.pose[None], n, axis=0)
     joints = np.array([[j.nominal for j in spec.joints]] * n, float).reshape(n, spec.k)
     R0 = spec.pose[:3, :3]

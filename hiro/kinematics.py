@@ -23,26 +23,19 @@ from dataclasses import dataclass
 
 import dartpy as dart
 import numpy as np
+from scipy.linalg import block_diag
 
+from hiro import rotations
 from hiro.errors import UnknownFingerError
+from hiro.rotations import skew
 from hiro.robot import FINGERS, finger_joints
 
 WORLD = dart.dynamics.Frame.World()
 
 
-def skew(a) -> np.ndarray:
-    """[a×] such that [a×] b = a × b."""
-    x, y, z = a
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
 def so3_exp(w) -> np.ndarray:
-    """Rotation matrix exp([w×]) (Rodrigues)."""
-    th = float(np.linalg.norm(w))
-    K = skew(w)
-    if th < 1e-12:
-        return np.eye(3) + K
-    return np.eye(3) + np.sin(th) / th * K + (1 - np.cos(th)) / th**2 * (K @ K)
+    """Rotation matrix exp([w×]) (Rodrigues), from :func:`hiro.rotations.exp`."""
+    return rotations.exp(w)
 
 
 def iso(T: np.ndarray) -> dart.math.Isometry3:
@@ -197,11 +190,9 @@ class ToolKinematics:
 
 def J_CF(hand: Hand, fingers: list[str]) -> np.ndarray:
     """J_CF = diag[D_Fi J_Fi] (3n×3n), eq. (12)."""
-    n = len(fingers)
-    out = np.zeros((3 * n, 3 * n))
-    for i, f in enumerate(fingers):
-        out[3 * i:3 * i + 3, 3 * i:3 * i + 3] = hand.contact_jacobian(f)
-    return out
+    if not fingers:
+        return np.zeros((0, 0))
+    return block_diag(*(hand.contact_jacobian(f) for f in fingers))
 
 
 def tool_wrench(D_tool: np.ndarray, f_C) -> np.ndarray:

@@ -11,7 +11,12 @@ tool joint (the tweezers' hinge). The sidecar says what URDF cannot:
                      ``stiffness`` [N·m/rad], ``rest_angle_deg``, ``damping`` [N·m·s/rad]
 ``[working_point]``  ``link`` and ``position`` [m]: where the virtual environment acts
 ``[tips]``           named points ``{link, position}`` (the tweezers' tips)
-``[region]``         working region: ``box_half`` [m] (Σ_b), ``cone_deg`` (tilt), ``spin_deg``
+``[region]``         working region: ``box_half`` [m] (Σ_b), ``cone_deg`` (tilt), ``spin_deg``,
+                     ``joint_span`` (tool joints: nominal ± joint_span × range, default 0.25)
+
+Prismatic tool joints take ``nominal`` and ``rest`` [m], ``stiffness`` [N/m] and ``damping``
+[N·s/m] instead of the ``*_deg`` keys. Every table may carry ``source`` (provenance tag) and
+``note``; any other key is an error naming the nearest valid one (:data:`SIDECAR_SCHEMA`).
 
 A user adds a tool by adding these two files; no code.
 """
@@ -26,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hiro import rotations
 from hiro.errors import ToolDescriptionError
 from hiro.model import load_skeleton, validate_urdf
 
@@ -35,7 +41,7 @@ CONTACT_RE = re.compile(r"^contact_(\d+)$")
 #: |ᵇR_tool| of the tweezers as printed in the paper (spec §4) [seed]; the signs were lost.
 PUBLISHED_TWEEZERS_R_ABS = np.array([[0.086, 0.888, 0.453], [0.286, 0.457, 0.842], [0.954, 0.057, 0.293]])
 
-DEFAULT_REGION = {"box_half": [0.01, 0.01, 0.01], "cone_deg": 15.0, "spin_deg": 15.0}
+DEFAULT_REGION = {"box_half": [0.01, 0.01, 0.01], "cone_deg": 15.0, "spin_deg": 15.0, "joint_span": 0.25}
 
 
 def tools_dir() -> Path:
@@ -44,24 +50,55 @@ def tools_dir() -> Path:
     return Path(hiro.tools.__file__).parent
 
 
-def rpy_matrix(rpy) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention. ``rpy`` in rad."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+#: The sidecar schema: table -> allowed keys (a ``*`` table holds one sub-table per name, e.g.
+#: ``[joints.hinge]``). ``source`` (provenance tag) and ``note`` are allowed in every table. A key
+#: outside this schema is an error that names the nearest valid key (:func:`check_schema`).
+SIDECAR_SCHEMA: dict[str, dict] = {
+    "tool": {"name": "str", "description": "str"},
+    "pose": {"position": "3 numbers [m]", "rpy_deg": "3 numbers [deg]", "quaternion_wxyz": "4 numbers"},
+    "joints": {"*": {"nominal_deg": "revolute [deg]", "rest_angle_deg": "revolute [deg]",
+                     "nominal": "prismatic [m]", "rest": "prismatic [m]",
+                     "stiffness": "N m/rad (revolute) or N/m (prismatic)",
+                     "damping": "N m s/rad (revolute) or N s/m (prismatic)"}},
+    "working_point": {"link": "str", "position": "3 numbers [m]"},
+    "tips": {"*": {"link": "str", "position": "3 numbers [m]"}},
+    "region": {"box_half": "3 numbers [m]", "cone_deg": "deg", "spin_deg": "deg", "joint_span": "fraction of the range"},
+}
+COMMON_KEYS = ("source", "note")
+#: Keys of a tool joint's table that only one joint type takes.
+REVOLUTE_ONLY = ("nominal_deg", "rest_angle_deg")
+PRISMATIC_ONLY = ("nominal", "rest")
 
 
-def quat_matrix(wxyz) -> np.ndarray:
-    w, x, y, z = np.asarray(wxyz, float) / np.linalg.norm(wxyz)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
+def _unknown(where: str, key: str, valid) -> ToolDescriptionError:
+    import difflib
+
+    near = difflib.get_close_matches(key, list(valid), n=1, cutoff=0.5)
+    hint = f"; did you mean {near[0]!r}?" if near else f"; valid keys: {', '.join(sorted(valid))}"
+    return ToolDescriptionError(f"{where}: unknown key {key!r}{hint}")
+
+
+def check_schema(raw: dict, sidecar: Path | str) -> None:
+    """Raise :class:`ToolDescriptionError` for the first key of the parsed sidecar ``raw`` that is
+    not in :data:`SIDECAR_SCHEMA` (naming the nearest valid key), or a table that is not a table."""
+    for top, val in raw.items():
+        if top not in SIDECAR_SCHEMA:
+            raise _unknown(f"{sidecar}", top, SIDECAR_SCHEMA)
+        schema = SIDECAR_SCHEMA[top]
+        if not isinstance(val, dict):
+            raise ToolDescriptionError(f"{sidecar}: {top} must be a table [{top}], got {val!r}")
+        tables = val.items() if "*" in schema else [(None, val)]
+        keys = schema.get("*", schema)
+        for sub, table in tables:
+            where = f"{sidecar}: [{top}]" if sub is None else f"{sidecar}: [{top}.{sub}]"
+            if not isinstance(table, dict):
+                raise ToolDescriptionError(f"{where} must be a table, got {table!r}")
+            for key, v in table.items():
+                if key not in keys and key not in COMMON_KEYS:
+                    raise _unknown(where, key, list(keys) + list(COMMON_KEYS))
+                if keys.get(key) == "str" or key in COMMON_KEYS:
+                    if not isinstance(v, str):
+                        raise ToolDescriptionError(f"{where}: {key} must be a string, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -178,6 +215,7 @@ def load_tool(tool: str | Path) -> ToolSpec:
         raw = tomllib.loads(sidecar.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise ToolDescriptionError(f"{sidecar}: not valid TOML ({exc})") from None
+    check_schema(raw, sidecar)
     name = str(raw.get("tool", {}).get("name", urdf.stem))
 
     links = {l.get("name") for l in root.findall("link")}
@@ -197,6 +235,11 @@ def load_tool(tool: str | Path) -> ToolSpec:
             lo, hi = float(lim.get("lower")), float(lim.get("upper"))
             t = jtables.get(jn, {})
             where = f"{sidecar}: [joints.{jn}]"
+            wrong = [k for k in (PRISMATIC_ONLY if jt == "revolute" else REVOLUTE_ONLY) if k in t]
+            if wrong:
+                right = "nominal_deg, rest_angle_deg [deg]" if jt == "revolute" else "nominal, rest [m]"
+                raise ToolDescriptionError(f"{where}: {wrong[0]!r} is for a {'prismatic' if jt == 'revolute' else 'revolute'}"
+                                           f" joint; {jn} is {jt}: use {right}")
             if jt == "revolute":
                 nominal = math.radians(_num(t, "nominal_deg", where, math.degrees(0.5 * (lo + hi))))
                 rest = math.radians(_num(t, "rest_angle_deg", where, math.degrees(nominal)))
@@ -231,9 +274,9 @@ def load_tool(tool: str | Path) -> ToolSpec:
         q = _vec(pt, "quaternion_wxyz", 4, where)
         if np.linalg.norm(q) < 1e-9:
             raise ToolDescriptionError(f"{where}: quaternion_wxyz must not be zero")
-        R = quat_matrix(q)
+        R = rotations.from_quat_wxyz(q)
     else:
-        R = rpy_matrix(np.radians(_vec(pt, "rpy_deg", 3, where, default=[0, 0, 0])))
+        R = rotations.from_rpy(np.radians(_vec(pt, "rpy_deg", 3, where, default=[0, 0, 0])))
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = R, pos
 
@@ -254,5 +297,9 @@ def load_tool(tool: str | Path) -> ToolSpec:
         raise ToolDescriptionError(f"{where}: box_half must be >= 0")
     reg["cone_deg"] = _num(rt, "cone_deg", where, DEFAULT_REGION["cone_deg"], nonneg=True)
     reg["spin_deg"] = _num(rt, "spin_deg", where, DEFAULT_REGION["spin_deg"], nonneg=True)
+    reg["joint_span"] = _num(rt, "joint_span", where, DEFAULT_REGION["joint_span"], nonneg=True)
+    if reg["joint_span"] > 1:
+        raise ToolDescriptionError(f"{where}: joint_span must be in [0, 1] (a fraction of each tool joint's range), "
+                                   f"got {reg['joint_span']}")
     return ToolSpec(name, urdf, sidecar, contacts, contact_parent, joints, pose, wp, tips, reg,
                     str(raw.get("tool", {}).get("description", "")), raw)

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import meshcat.geometry as g
 import numpy as np
 
+from hiro import rotations
+
 _TINY = 1e-9
 
 
@@ -46,13 +48,7 @@ def add_arrow(vis, style: ArrowStyle) -> None:
 
 def _quat_y_to(d: np.ndarray) -> np.ndarray:
     """Quaternions (n, 4) as x, y, z, w (three.js order) rotating +y onto unit vectors d (n, 3)."""
-    y = np.array([0.0, 1.0, 0.0])
-    c = np.cross(np.broadcast_to(y, d.shape), d)
-    w = 1.0 + d @ y
-    q = np.column_stack([c, w])
-    flip = w < 1e-9  # d = -y: any half turn about an axis normal to y
-    q[flip] = [1.0, 0.0, 0.0, 0.0]
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
+    return rotations.y_onto(d)
 
 
 def arrow_frames(origins, vectors, scale: float, style: ArrowStyle) -> dict[str, np.ndarray]:
@@ -85,12 +81,7 @@ def arrow_frames(origins, vectors, scale: float, style: ArrowStyle) -> dict[str,
 def _matrix(position, quaternion=None, scale=None) -> np.ndarray:
     T = np.eye(4)
     if quaternion is not None:
-        x, y, z, w = quaternion
-        T[:3, :3] = [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
+        T[:3, :3] = rotations.from_quat_xyzw(quaternion)
     if scale is not None:
         T[:3, :3] = T[:3, :3] @ np.diag(scale)
     T[:3, 3] = position

@@ -29,6 +29,7 @@ import meshcat.animation as ma
 import numpy as np
 from meshcat.path import Path as MeshcatPath
 
+from hiro import rotations
 from hiro.errors import HiroInputError
 
 from .arrows import arrow_frames, auto_scale
@@ -154,24 +155,7 @@ def _interp(t_frames, t, y):
 
 def _quat_xyzw(R: np.ndarray) -> np.ndarray:
     """(m, 3, 3) rotation matrices -> (m, 4) unit quaternions x, y, z, w (three.js order)."""
-    m = R.shape[0]
-    q = np.empty((m, 4))
-    tr = np.trace(R, axis1=1, axis2=2)
-    for i in range(m):  # Shepperd's method, branch per matrix (m is a few hundred)
-        r = R[i]
-        if tr[i] > 0:
-            s = 2.0 * np.sqrt(tr[i] + 1.0)
-            q[i] = [(r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, 0.25 * s]
-        else:
-            k = int(np.argmax([r[0, 0], r[1, 1], r[2, 2]]))
-            a, b, c = k, (k + 1) % 3, (k + 2) % 3
-            s = 2.0 * np.sqrt(1.0 + r[a, a] - r[b, b] - r[c, c])
-            v = np.empty(3)
-            v[a] = 0.25 * s
-            v[b] = (r[b, a] + r[a, b]) / s
-            v[c] = (r[c, a] + r[a, c]) / s
-            q[i] = [v[0], v[1], v[2], (r[c, b] - r[b, c]) / s]
-    return q
+    return rotations.quat_xyzw(R).reshape(-1, 4)
 
 
 def _track(name: str, jstype: str, values: np.ndarray) -> ma.AnimationTrack:
