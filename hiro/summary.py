@@ -17,7 +17,8 @@ def model_summary(asm: Assembly) -> dict:
             j = sk.getJoint(i)
             if j.getNumDofs() == 0:
                 continue
-            entry = {"name": j.getName(), "type": j.getType(), "dofs": j.getNumDofs()}
+            entry = {"name": j.getName(), "type": j.getType(), "dofs": j.getNumDofs(),
+                     "unit": "m" if "Prismatic" in j.getType() else "rad"}
             if j.getNumDofs() == 1:
                 entry.update(lower=float(j.getPositionLowerLimit(0)), upper=float(j.getPositionUpperLimit(0)),
                              position=float(j.getPosition(0)), damping=float(j.getDampingCoefficient(0)),
@@ -48,12 +49,16 @@ def format_summary(s: dict) -> str:
     lines = []
     for sk in s["skeletons"]:
         lines.append(f"skeleton {sk['name']}: {sk['dofs']} DOF, {sk['bodies']} bodies")
-        lines.append(f"  {'joint':<12} {'type':<16} {'lower°':>8} {'upper°':>8} {'q°':>8} {'damping':>9} {'armature':>10}")
+        lines.append(f"  {'joint':<12} {'type':<16} {'lower':>8} {'upper':>8} {'q':>8} {'unit':<4} {'damping':>9} {'armature':>10}")
         for j in sk["joints"]:
             if j["dofs"] == 1:
                 lock = "  locked" if j["locked"] else ""
-                lines.append(f"  {j['name']:<12} {j['type']:<16} {np.degrees(j['lower']):8.1f} {np.degrees(j['upper']):8.1f} "
-                             f"{np.degrees(j['position']):8.1f} {j['damping']:9.3g} {j['armature']:10.3g}{lock}")
+                if j.get("unit") == "m":  # a prismatic joint: metres, damping N s/m, armature kg
+                    vals = f"{j['lower']:8.4f} {j['upper']:8.4f} {j['position']:8.4f} {'m':<4}"
+                else:  # revolute: degrees (the JSON keeps rad)
+                    vals = (f"{np.degrees(j['lower']):8.1f} {np.degrees(j['upper']):8.1f} "
+                            f"{np.degrees(j['position']):8.1f} {'deg':<4}")
+                lines.append(f"  {j['name']:<12} {j['type']:<16} {vals} {j['damping']:9.3g} {j['armature']:10.3g}{lock}")
             else:
                 lines.append(f"  {j['name']:<12} {j['type']:<16} ({j['dofs']} DOF)")
     if s.get("contacts"):
