@@ -138,7 +138,9 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
         raise HiroInputError(f"--min-reach must be in [0, 1], got {min_reach}")
     P_ = params if params is not None else load_params()
     spec = tool if isinstance(tool, ToolSpec) else load_tool(tool)
-    pool = list(FINGERS) if not fingers else [check_finger(f) for f in fingers]
+    pool = list(FINGERS) if fingers is None else [check_finger(f) for f in fingers]
+    if not pool:
+        raise HiroInputError("--fingers: no finger given (leave out --fingers to use all five)")
     if len(set(pool)) != len(pool):
         raise HiroInputError("--fingers: a finger is named twice")
     L = float(value(P_, "finger.l1")) + float(value(P_, "finger.l2"))

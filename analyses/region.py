@@ -27,10 +27,20 @@ class Region:
     joints: np.ndarray  # (P, k) tool joint values
 
 
+#: At most this many poses per analysis (1000 poses of the knife take ~2 s; 10⁵ take minutes and
+#: ~0.2 GB for the IK tables).
+MAX_POSES = 100_000
+
+
 def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | None = None) -> Region:
-    if n < 1:
-        from hiro.errors import HiroInputError
-        raise HiroInputError(f"--poses must be >= 1, got {n}")
+    """``n`` poses of ``spec``'s working region (module docstring), pose 0 nominal; ``seed`` >= 0.
+    ``joint_span`` overrides the sidecar's ``[region] joint_span``."""
+    from hiro.errors import HiroInputError
+    from hiro.checks import check_seed
+
+    if not 1 <= n <= MAX_POSES:
+        raise HiroInputError(f"--poses must be in [1, {MAX_POSES}], got {n}")
+    check_seed(seed)
     rng = np.random.default_rng(seed)
     reg = spec.region
     box = np.asarray(reg["box_half"], float)

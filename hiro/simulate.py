@@ -46,6 +46,7 @@ from typing import Callable
 
 import numpy as np
 
+from hiro.checks import check_seed
 from hiro.errors import HiroInputError
 from hiro.logfile import Log
 from hiro.robot import ARM_JOINTS, FINGERS
@@ -107,7 +108,7 @@ def simulate_excitation(duration: float, seed: int = 0, tool: str | None = None,
     """
     from hiro.assembly import assemble
 
-    _check(duration, dt)
+    check_excitation(duration, dt, seed)
     asm = assemble(tool, fingers, time_step=dt, lock_unused=False)
     sk = asm.robot
     n = sk.getNumDofs()
@@ -152,7 +153,7 @@ def simulate_model_excitation(urdf, duration: float, seed: int = 0, *, model_nam
 
     from hiro.model import load_skeleton
 
-    _check(duration, dt)
+    check_excitation(duration, dt, seed)
     sk = load_skeleton(urdf)
     world = dart.simulation.World()
     world.setTimeStep(dt)
@@ -173,11 +174,23 @@ def simulate_model_excitation(urdf, duration: float, seed: int = 0, *, model_nam
     return log
 
 
-def _check(duration, dt):
-    if not duration > 0 or not math.isfinite(duration):
-        raise HiroInputError(f"--duration must be > 0 s, got {duration}")
-    if not dt > 0:
-        raise HiroInputError(f"time step must be > 0, got {dt}")
+#: Limits of one simulated experiment (memory ~0.8 kB per step for HIRO's 21 joints and 5 sensors).
+MAX_DURATION_S = 600.0
+MAX_STEPS = 600_000
+DT_RANGE_S = (1e-5, 1e-2)
+
+
+def check_excitation(duration: float, dt: float, seed: int = 0) -> None:
+    """The limits of one experiment (:data:`MAX_DURATION_S`, :data:`DT_RANGE_S`, :data:`MAX_STEPS`) and
+    the seed; :class:`HiroInputError` naming the argument."""
+    if not math.isfinite(duration) or not 0 < duration <= MAX_DURATION_S:
+        raise HiroInputError(f"--duration must be > 0 s and at most {MAX_DURATION_S:g} s, got {duration:g}")
+    if not math.isfinite(dt) or not DT_RANGE_S[0] <= dt <= DT_RANGE_S[1]:
+        raise HiroInputError(f"--dt must be in [{DT_RANGE_S[0]:g}, {DT_RANGE_S[1]:g}] s, got {dt:g}")
+    if duration / dt > MAX_STEPS:
+        raise HiroInputError(f"--duration {duration:g} s at --dt {dt:g} s is {duration / dt:.3g} steps; "
+                             f"at most {MAX_STEPS} steps per run")
+    check_seed(seed)
 
 
 def _run(sk, world, q0, amp, duration, seed, dt, plant, progress, read_sensors, sensors) -> Log:

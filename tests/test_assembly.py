@@ -125,7 +125,7 @@ def _knife_copy(tmp_path, toml_edit):
 
 
 @pytest.mark.parametrize("edit,msg", [
-    (lambda t: t.replace("[pose]", "[posture]"), "missing [pose]"),
+    (lambda t: t.replace("[pose]", "[posture]"), "unknown key 'posture'; did you mean 'pose'"),
     (lambda t: _set_pose_position(t, "[0.130, 0.015]"), "position must be 3"),
     (lambda t: t + "\n[joints.hinge]\nstiffness = 1.0\n", "does not have"),
     (lambda t: t.replace("cone_deg = 5.0", "cone_deg = -3"), "cone_deg must be >= 0"),

@@ -137,12 +137,20 @@ def check_log_matches(log, model: Model) -> None:
         raise LogModelMismatchError(f"{where}: has neither q: nor f: columns; nothing to play back")
 
 
+#: The most display frames one playback builds (memory and the page's size grow with it).
+MAX_FRAMES = 100_000
+
+
 def frame_times(t: np.ndarray, fps: float = DISPLAY_FPS) -> np.ndarray:
     """Display frame times [s]: ``t[0] + k/fps`` up to ``t[-1]`` (at least one frame)."""
     t = np.asarray(t, float)
-    if fps <= 0:
+    if not fps > 0 or not np.isfinite(fps):
         raise HiroInputError(f"--fps must be > 0, got {fps}")
-    m = int(np.floor((t[-1] - t[0]) * fps + 1e-9)) + 1
+    span = (t[-1] - t[0]) * fps
+    if span + 1 > MAX_FRAMES:
+        raise HiroInputError(f"--fps {fps:g}: {span + 1:.3g} display frames for {t[-1] - t[0]:g} s of log; "
+                             f"at most {MAX_FRAMES} (lower --fps)")
+    m = int(np.floor(span + 1e-9)) + 1
     return t[0] + np.arange(m) / fps
 
 

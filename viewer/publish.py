@@ -19,33 +19,35 @@ from pathlib import Path
 from typing import Callable
 
 from hiro.atomic import write_atomic
-from hiro.errors import HiroInputError
+from hiro.outputs import check_output
 
 from .server import MeshcatServer
 
 
-def write_html(path: str | Path, html: str) -> Path:
-    """Write ``html`` to ``path`` atomically (temp file + rename); returns the path."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise HiroInputError(f"--html {path}: folder {path.parent} does not exist")
+def write_html(path: str | Path, html: str, *, force: bool = False) -> Path:
+    """Write ``html`` to ``path`` atomically (temp file + rename); returns the path. The path
+    obeys :func:`hiro.outputs.check_output` (an existing file is replaced only with ``force``)."""
+    path = check_output(path, "--html", force=force, suffixes=(".html", ".htm"))
     write_atomic(path, html)
     return path
 
 
-def publish(draw: Callable, *, html: str | Path | None = None, block: bool = True, out=None):
+def publish(draw: Callable, *, html: str | Path | None = None, block: bool = True, out=None,
+            force: bool = False):
     """Draw into a fresh meshcat server and write, serve or hand it over (module docstring).
 
     ``draw(vis)`` receives the ``meshcat.Visualizer``. Returns the written :class:`Path` with
     ``html``; ``None`` after serving with ``block``; else the running :class:`MeshcatServer`.
-    ``out``: where the URL is printed (default stdout).
+    ``out``: where the URL is printed (default stdout). ``force``: replace an existing ``html``.
     """
+    if html is not None:
+        check_output(html, "--html", force=force, suffixes=(".html", ".htm"))  # before any work
     out = sys.stdout if out is None else out
     server = MeshcatServer()
     try:
         draw(server.vis)
         if html is not None:
-            return write_html(html, server.static_html())
+            return write_html(html, server.static_html(), force=force)
         print(f"meshcat: {server.url}", file=out, flush=True)
         if not block:
             handed_over, server = server, None

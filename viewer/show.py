@@ -15,7 +15,7 @@ from .publish import publish
 
 def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = False,
                   html: str | Path | None = None, block: bool = True, out=None,
-                  force_scale: float | None = None, inspection: Inspection | None = None):
+                  force_scale: float | None = None, inspection: Inspection | None = None, force: bool = False):
     """Show an :class:`hiro.assembly.Assembly`: arm, hand, fingers, tool and contact spheres;
     connected fingers highlighted, unused ones greyed; fingertip force arrows (magenta), the
     tool-wrench force (spring green) and moment (violet) at the tool origin; optionally the tool's
@@ -29,15 +29,15 @@ def show_assembly(asm, forces=None, *, f_C=None, wrench=None, ellipsoid: bool = 
     :class:`~hiro.viewer.server.MeshcatServer` (call ``close()``).
     ``inspection``: draw this :class:`~hiro.viewer.inspection.Inspection` (from
     :func:`~hiro.viewer.inspection.inspect_assembly`, e.g. to print its numbers first) instead
-    of computing one from the other arguments.
+    of computing one from the other arguments. ``force``: replace an existing ``html`` file.
     """
     ins = inspection or inspect_assembly(asm, forces, f_C=f_C, wrench=wrench, ellipsoid=ellipsoid,
                                          force_scale=force_scale)
-    return publish(lambda vis: draw_inspection(vis, asm.world, ins), html=html, block=block, out=out)
+    return publish(lambda vis: draw_inspection(vis, asm.world, ins), html=html, block=block, out=out, force=force)
 
 
 def show_connection(tool, assignment, *, html: str | Path | None = None, block: bool = True,
-                    ellipsoid: bool = False, out=None):
+                    ellipsoid: bool = False, out=None, force: bool = False):
     """Show a finger set chosen for ``tool`` (what ``hiro connect TOOL --view`` calls):
     ``assignment`` finger -> contact (e.g. ``ConnectResult.chosen.assignment``), the tool at its
     nominal pose, with the minimum-norm finger forces that hold it against gravity
@@ -47,7 +47,8 @@ def show_connection(tool, assignment, *, html: str | Path | None = None, block: 
     from .inspection import hold_forces
 
     asm = assemble(tool, dict(assignment))
-    return show_assembly(asm, f_C=hold_forces(asm), ellipsoid=ellipsoid, html=html, block=block, out=out)
+    return show_assembly(asm, f_C=hold_forces(asm), ellipsoid=ellipsoid, html=html, block=block, out=out,
+                         force=force)
 
 
 def load_log(path: str | Path, model: str | None = None) -> tuple[object, Model]:
@@ -66,7 +67,7 @@ def load_log(path: str | Path, model: str | None = None) -> tuple[object, Model]
 
 
 def show_log(path_or_playback, *, model: str | None = None, fps: float = DISPLAY_FPS,
-             html: str | Path | None = None, block: bool = True, out=None):
+             html: str | Path | None = None, block: bool = True, out=None, force: bool = False):
     """Play a ``hiro-log/1`` log back on its model, thinned to ``fps`` frames per second,
     fingertip forces (and the tool wrench) included. ``path_or_playback``: the log's path, or a
     :class:`~hiro.viewer.playback.Playback` made by :func:`log_animation` (e.g. to print its
@@ -75,4 +76,4 @@ def show_log(path_or_playback, *, model: str | None = None, fps: float = DISPLAY
     if not isinstance(pb, Playback):
         log, mdl = load_log(pb, model)
         pb = log_animation(log, mdl, fps=fps)
-    return publish(lambda vis: draw_playback(vis, pb), html=html, block=block, out=out)
+    return publish(lambda vis: draw_playback(vis, pb), html=html, block=block, out=out, force=force)

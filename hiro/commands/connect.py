@@ -13,7 +13,12 @@ def _run(args) -> int:
     from hiro.analyses.connect import analyse, format_result
     from hiro.progress import Progress
 
-    fingers = [s.strip() for s in args.fingers.split(",")] if args.fingers else None
+    from hiro.checks import parse_finger_list
+    from hiro.outputs import check_output
+
+    fingers = parse_finger_list(args.fingers)
+    if args.html is not None:
+        check_output(args.html, "--html", force=args.force, suffixes=(".html", ".htm"))
     res = analyse(args.tool, poses=args.poses, fingers=fingers, variant=args.variant, seed=args.seed,
                   min_reach=args.min_reach,
                   progress=Progress(f"connect {args.tool}", enabled=True if args.progress else None))
@@ -26,7 +31,7 @@ def _run(args) -> int:
             print("nothing to view: no finger set works")
         else:
             from hiro.viewer.show import show_connection
-            path = show_connection(args.tool, res.chosen.assignment, html=args.html)
+            path = show_connection(args.tool, res.chosen.assignment, html=args.html, force=args.force)
             if args.html:
                 print(f"wrote {path}")
     return 0 if res.chosen is not None else 1
@@ -47,4 +52,5 @@ def register(sub) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
     p.add_argument("--view", action="store_true", help="show the chosen set in meshcat")
     p.add_argument("--html", default=None, help="with --view: write a self-contained HTML file instead of serving")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     p.set_defaults(func=_run)

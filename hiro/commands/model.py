@@ -6,10 +6,11 @@ import json
 
 
 def _run(args) -> int:
+    from hiro.checks import parse_finger_list
     from hiro.summary import format_summary, summarize
 
     tool = None if args.tool in ("none", "hiro") else args.tool
-    s = summarize(tool, args.fingers)
+    s = summarize(tool, parse_finger_list(args.fingers))
     print(json.dumps(s, indent=2) if args.json else format_summary(s))
     return 0
 

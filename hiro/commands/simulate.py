@@ -15,7 +15,11 @@ from hiro.commands._logout import new_log_path, write_and_report
 def _excitation(args: argparse.Namespace) -> int:
     from hiro.simulate import simulate_excitation
 
-    out = new_log_path(args.out, args.force)
+    from hiro.outputs import check_output
+    from hiro.simulate import check_excitation
+
+    check_excitation(args.duration, args.dt, args.seed)  # the limits, before anything is written or built
+    out = new_log_path(check_output(args.out, "--out", force=args.force), args.force)
     log = simulate_excitation(args.duration, args.seed, args.tool, dt=args.dt, progress=not args.quiet)
     summary = {"log": str(out), "sidecar": str(out.with_suffix(".json")), "rows": log.n,
                "joints": len(log.joints), "sensors": log.sensors, "model": log.sidecar["model"]}

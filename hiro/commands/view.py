@@ -20,7 +20,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from hiro.checks import check_positive, parse_finger_list
 from hiro.errors import HiroInputError
+from hiro.outputs import check_output
+
+#: Display rate limit of a playback [frames/s] and the longest --settle [s].
+MAX_FPS = 240.0
+MAX_SETTLE_S = 60.0
 
 
 def is_log(target: str) -> bool:
@@ -51,8 +57,12 @@ def view_tool(args: argparse.Namespace) -> int:
 
     from hiro.viewer.inspection import hold_forces
 
-    if args.settle < 0:
-        raise HiroInputError(f"--settle must be >= 0, got {args.settle}")
+    if not args.settle >= 0 or args.settle > MAX_SETTLE_S:
+        raise HiroInputError(f"--settle must be in [0, {MAX_SETTLE_S:g}] s, got {args.settle}")
+    if args.force_scale is not None:
+        check_positive(args.force_scale, "--force-scale", unit="m/N")
+    if args.fingers != "auto":
+        parse_finger_list(args.fingers)
     asm = assemble(args.target, choose_fingers(args.target, args.fingers))
     if args.forces == "hold":
         ins = inspect_assembly(asm, f_C=hold_forces(asm), ellipsoid=args.ellipsoid, force_scale=args.force_scale)
@@ -63,7 +73,7 @@ def view_tool(args: argparse.Namespace) -> int:
     for k, v in ins.numbers.items():
         print(f"  {k}: {v}")
     sys.stdout.flush()
-    result = show_assembly(asm, inspection=ins, html=args.html, block=True, out=sys.stdout)
+    result = show_assembly(asm, inspection=ins, html=args.html, block=True, out=sys.stdout, force=args.force)
     if args.html:
         print(f"wrote {result}")
     return 0
@@ -72,19 +82,20 @@ def view_tool(args: argparse.Namespace) -> int:
 def view_log(args: argparse.Namespace) -> int:
     from hiro.viewer import load_log, log_animation, show_log
 
+    check_positive(args.fps, "--fps", maximum=MAX_FPS, unit="frames/s")
     log, model = load_log(args.target, args.model)
     pb = log_animation(log, model, fps=args.fps)
     print("playback: " + ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}" for k, v in pb.info.items()))
     sys.stdout.flush()
-    result = show_log(pb, html=args.html, out=sys.stdout)
+    result = show_log(pb, html=args.html, out=sys.stdout, force=args.force)
     if args.html:
         print(f"wrote {result}")
     return 0
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.html and Path(args.html).suffix.lower() not in (".html", ".htm"):
-        raise HiroInputError(f"--html {args.html}: give a file name ending in .html")
+    if args.html is not None:
+        check_output(args.html, "--html", force=args.force, suffixes=(".html", ".htm"))
     return view_log(args) if is_log(args.target) else view_tool(args)
 
 
@@ -103,6 +114,8 @@ def register(sub) -> None:
     p.add_argument("--force-scale", type=float, default=None, metavar="M_PER_N",
                    help="arrow length per newton [m/N] (default: longest arrow 8 cm)")
     p.add_argument("--model", default=None, help="log playback: model to play on (overrides the sidecar)")
-    p.add_argument("--fps", type=float, default=30.0, help="log playback: display frames per second (default 30)")
+    p.add_argument("--fps", type=float, default=30.0,
+                   help=f"log playback: display frames per second (default 30, at most {MAX_FPS:g})")
     p.add_argument("--html", default=None, metavar="FILE", help="write a self-contained offline HTML page instead of serving")
+    p.add_argument("--force", action="store_true", help="overwrite an existing --html file")
     p.set_defaults(func=_run)
