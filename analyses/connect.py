@@ -68,10 +68,11 @@ class SetResult:
     kind: str                  # ok | requirement | unreachable | singular | joint_limit
     joint_angles_deg: dict[str, list[float]] = field(default_factory=dict)
     idle_motion: str = ""
+    miss_mm: float = float("nan")  # unreachable sets: how far [mm] the worst contact is outside its finger's reach
 
     def as_json(self) -> dict:
         d = asdict(self)
-        for k in ("pi", "pi_nominal", "pi_median", "cond", "sigma_min", "sigma_min_finger", "w_q"):
+        for k in ("pi", "pi_nominal", "pi_median", "cond", "sigma_min", "sigma_min_finger", "w_q", "miss_mm"):
             d[k] = _finite(d[k])
         d["w_a"] = {k: _finite(v) for k, v in d["w_a"].items()}
         return d
@@ -236,14 +237,15 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
     rank_mob = inst.rank_mobility - len(inst.idle)
     nan = float("nan")
 
-    def result(verdict, kind, reason, pi=nan, pi_nom=nan, pi_med=nan, wa=None, wq0=nan, cond=None, worst=None, idle=""):
+    def result(verdict, kind, reason, pi=nan, pi_nom=nan, pi_med=nan, wa=None, wq0=nan, cond=None, worst=None, idle="",
+               miss=nan):
         c = cond or {}
         return SetResult(**base, rank=inst.rank_D_tool, rank_mobility=rank_mob, pi=pi, pi_nominal=pi_nom,
                          pi_median=pi_med, w_a=wa or {}, w_q=wq0,
                          sigma_min=float(c.get("sigma_min_D_tool", [nan])[0]),
                          sigma_min_finger=float(c.get("sigma_min_finger", [nan])[0]),
                          cond=float(c.get("cond", [nan])[0]), worst_pose=worst,
-                         verdict=verdict, reason=reason, kind=kind, idle_motion=idle)
+                         verdict=verdict, reason=reason, kind=kind, idle_motion=idle, miss_mm=miss)
 
     if not mob.requirement_2:
         return result("rejected", "requirement", f"requirement (2) fails: M = {mob.M} < F_tool = {mob.F_tool}")
@@ -261,7 +263,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
         i = int(np.argmax(table.dist[0, fi, ci]))
         return result("rejected", "unreachable",
                       f"unreachable: {cnames[i]} is {table.dist[0, fi[i], ci[i]] * 1000:.1f} mm outside the "
-                      f"{fnames[i]}'s reach at the nominal pose")
+                      f"{fnames[i]}'s reach at the nominal pose", miss=float(table.dist[0, fi[i], ci[i]] * 1000))
     idx = np.flatnonzero(reach_all)
     Dp = Dh[idx][:, ci].reshape(len(idx), 3 * n, -1)
     Jp = table.J[idx][:, fi, ci]
@@ -278,7 +280,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
         return result("rejected", "unreachable",
                       f"unreachable over the working region: reachable at {frac:.0%} of {len(reach_all)} poses "
                       f"(worst: pose {p}, {cnames[i]} {table.dist[p, fi[i], ci[i]] * 1000:.1f} mm outside the "
-                      f"{fnames[i]}'s reach)", worst=p, **common)
+                      f"{fnames[i]}'s reach)", worst=p, miss=float(table.dist[p, fi[i], ci[i]] * 1000), **common)
     if inst.uncontrollable_fingers:
         f = inst.uncontrollable_fingers[0]
         s = np.linalg.svd(J_nom[fnames.index(f)], compute_uv=False)[-1]
@@ -354,9 +356,17 @@ def _one_per_reason(rejected: list[SetResult]) -> list[SetResult]:
 
 
 def _why_none(res: ConnectResult) -> str:
+    """The counts of rejections by kind, then the nearest miss: the unreachable set whose worst
+    contact is closest to its finger's reach (else one example of the commonest other reason)."""
     kinds: dict[str, int] = {}
     for s in res.sets:
         kinds[s.kind] = kinds.get(s.kind, 0) + 1
     parts = [f"{v} {k.replace('_', ' ')}" for k, v in sorted(kinds.items())]
+    misses = [s for s in res.sets if math.isfinite(s.miss_mm)]
+    if misses:
+        near = min(misses, key=lambda s: s.miss_mm)
+        asg = ", ".join(f"{f} -> {c}" for f, c in near.assignment.items())
+        reason = near.reason.removeprefix("unreachable: ").removeprefix("unreachable over the working region: ")
+        return f"{', '.join(parts)}; nearest miss {near.miss_mm:.1f} mm: {','.join(near.fingers)} ({asg}): {reason}"
     sample = next((s.reason for s in res.sets if s.kind != "requirement"), res.sets[0].reason if res.sets else "")
     return f"{', '.join(parts)} (e.g. {sample})"

@@ -189,3 +189,23 @@ def test_connect_view_writes_the_chosen_set_as_html(tmp_path, hiro_cli):
     text = out_html.read_text()
     assert "<html" in text.lower() and len(text) > 100_000  # meshcat's self-contained static export
     assert f"wrote {out_html}" in out.stdout and "chosen: thumb, index, middle" in out.stdout
+
+
+def test_no_set_works_quotes_the_nearest_miss(tmp_path, hiro_cli):
+    """A tool no set can hold (contact_2 out of every finger's reach): the last line of `hiro
+    connect` names the unreachable set whose worst contact is closest, and by how many mm; that
+    figure is the smallest of the distances quoted in the sets' own reasons."""
+    import re
+
+    f = _knife_with_contact2_at(tmp_path, [0.19, 0.0, 0.12], "nearknife")
+    r = analyse(f, poses=1)
+    assert r.chosen is None
+    quoted = [float(m) for s in r.sets if s.kind == "unreachable" for m in re.findall(r"([\d.]+) mm outside", s.reason)]
+    assert len(quoted) >= 2 and len(set(quoted)) >= 2
+    out = hiro_cli("connect", f, "--poses", "1")
+    assert out.returncode == 1
+    last = out.stdout.strip().splitlines()[-1]
+    m = re.search(r"nearest miss ([\d.]+) mm: ", last)
+    assert m, last
+    assert float(m.group(1)) == pytest.approx(min(quoted), abs=0.051)
+    assert "e.g." not in last
