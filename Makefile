@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test install browser bench clean
+.PHONY: demo test install browser lint bench clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -16,14 +16,20 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 install: $(STAMP)
 
-# Debian's Chromium and ChromeDriver for the viewer tests (needs root; skipped with a reason otherwise).
+# Debian's Chromium and ChromeDriver for the viewer tests (needs root). Without them the viewer's
+# browser tests skip with the reason, except under CI=true (.ci/run), where a failed install fails.
 browser:
-	@bash scripts/install-browser.sh || echo "browser: not installed; viewer browser tests will be skipped"
+	@bash scripts/install-browser.sh || { \
+	  if [ "$${CI:-}" = "true" ]; then echo "browser: install failed and CI=true: the viewer browser tests must run" >&2; exit 1; fi; \
+	  echo "browser: not installed; the viewer browser tests will be skipped (reason above)"; }
+
+lint: $(STAMP)
+	$(BIN)/python -m ruff check .
 
 demo: $(STAMP)
 	$(BIN)/hiro demo
 
-test: $(STAMP) browser
+test: $(STAMP) browser lint
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)

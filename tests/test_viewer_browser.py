@@ -4,6 +4,7 @@ Chromium/ChromeDriver are not installed (``make browser`` installs them as root)
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,10 @@ from hiro.viewer import Browser, colors, unavailable_reason
 from hiro.viewer.scene import count_bodies
 
 _REASON = unavailable_reason()
+#: Under CI=true (``.ci/run``) the browser must be there: a missing one fails instead of skipping.
+IN_CI = os.environ.get("CI", "").strip().lower() == "true"
+if _REASON is not None and IN_CI:
+    pytest.fail(f"CI=true but the viewer browser tests cannot run: {_REASON}", pytrace=False)
 pytestmark = [pytest.mark.browser, pytest.mark.skipif(_REASON is not None, reason=f"browser tests skipped: {_REASON}")]
 
 DATA = Path(__file__).parent / "data" / "viewer"
@@ -26,6 +31,8 @@ def browser():
     try:
         b = Browser(size=(900, 700))
     except BrowserError as exc:  # installed but cannot run here
+        if IN_CI:
+            pytest.fail(f"CI=true but headless Chromium does not start: {exc}", pytrace=False)
         pytest.skip(f"browser tests skipped: {exc}")
     with b:
         yield b
