@@ -29,7 +29,7 @@ def browser():
     from hiro.viewer.browser import BrowserError
 
     try:
-        b = Browser(size=(900, 700))
+        b = Browser(size=(1024, 768))
     except BrowserError as exc:  # installed but cannot run here
         if IN_CI:
             pytest.fail(f"CI=true but headless Chromium does not start: {exc}", pytrace=False)
@@ -241,3 +241,101 @@ def test_playback_of_a_passive_simulation_log_animates_in_the_page(browser, tmp_
         got = browser.run(_SEEK, "Scene/meshcat/hiro/knife/knife", frame / 30.0)
         np.testing.assert_allclose(got, values[frame], atol=1e-5)
     assert np.linalg.norm(np.subtract(values[30], values[0])) > 0.01
+
+
+# ------------------------------------------------------------------ camera framing
+
+_HIDE = """
+const mode = arguments[0];
+viewer.scene.traverse(o => {
+  const n = []; for (let p = o; p; p = p.parent) { if (p.name) n.unshift(p.name); }
+  const path = n.join('/');
+  if (!path.startsWith('Scene/meshcat/hiro')) return;
+  const rest = path.slice('Scene/meshcat/hiro/'.length).split('/');
+  if (mode === 'all') { if (path === 'Scene/meshcat/hiro') o.visible = false; return; }
+  const overlay = ['forces', 'wrench'].includes(rest[0]) && rest.length === 2 || rest[0] === 'ellipsoid';
+  o.visible = mode === 'show' || !(overlay || rest.length === 2 && rest[1].startsWith('arm_'));
+  if (path === 'Scene/meshcat/hiro') o.visible = mode !== 'all';
+});
+viewer.set_dirty();
+"""
+
+
+def _background(browser) -> np.ndarray:
+    """Screenshot of the page with the whole model hidden (the sky gradient); the page is restored."""
+    browser.run(_HIDE, "all")
+    bg = browser.screenshot(0.5)
+    browser.run(_HIDE, "show")
+    return bg
+
+
+def _focus_mask(browser, bg=None) -> np.ndarray:
+    """Pixels covered by the hand and the tool (the arm and the overlays hidden), against the
+    background ``bg`` (:func:`_background` when not given)."""
+    bg = _background(browser) if bg is None else bg
+    browser.run(_HIDE, "focus")
+    a = browser.screenshot(0.5)
+    browser.run(_HIDE, "show")
+    return np.abs(a.astype(int) - bg.astype(int)).max(axis=2) > 10
+
+
+def test_camera_frames_the_hand_and_the_tool(knife_page, browser, tmp_path):
+    """`hiro view knife --html` (the static page, 1024×768): the hand and the knife fill well over
+    10 % of the screenshot (meshcat's default view of this model gave 5 %) and are not cut off at
+    the border; the same for the tweezers served live."""
+    from hiro.assembly import assemble
+    from hiro.viewer import show_assembly
+    from hiro.viewer.inspection import hold_forces
+
+    _, img = knife_page
+    assert img.shape[:2] == (768, 1024)
+    mask = _focus_mask(browser)
+    border = np.concatenate([mask[:2].ravel(), mask[-2:].ravel(), mask[:, :2].ravel(), mask[:, -2:].ravel()])
+    print(f"knife: hand + tool fill {mask.mean():.1%} of the page, {border.mean():.1%} of the border")
+    assert mask.mean() > 0.18
+    assert border.mean() < 0.05
+    asm = assemble("tweezers", {"thumb": "contact_1", "index": "contact_2", "middle": "contact_3"})
+    server = show_assembly(asm, f_C=hold_forces(asm), block=False, out=__import__("io").StringIO())
+    try:
+        browser.open(server.url)
+        browser.wait_for(lambda o: len(_bodies(o)) == count_bodies(asm.world))
+        browser.screenshot(0.5)
+        fill = _focus_mask(browser).mean()
+    finally:
+        server.close()
+    print(f"tweezers (live): hand + tool fill {fill:.1%}")
+    assert fill > 0.15
+
+
+def test_playback_camera_keeps_the_whole_motion_in_view(browser, tmp_path):
+    """A log in which the arm carries the hand ~10 cm around: at every seek time the hand is in
+    the picture, not cut off at the border, and large (framed on the whole motion, not on the
+    first frame)."""
+    from hiro.logfile import write_log
+    from hiro.simulate import simulate_excitation
+    from hiro.viewer import load_log, log_animation, show_log
+
+    csv = tmp_path / "arm.csv"
+    write_log(csv, simulate_excitation(3.0, seed=5))
+    pb = log_animation(*load_log(csv), fps=10.0)
+    hand = pb.track("hiro/hiro3/hand_base")
+    travel = float(np.linalg.norm(hand.max(axis=0) - hand.min(axis=0)))
+    assert travel > 0.05
+    html = show_log(pb, html=tmp_path / "arm.html")
+    browser.open(html)
+    browser.wait_for(lambda o: len(_bodies(o)) == len(pb.scene.bodies))
+    bg = _background(browser)
+    fills, union = [], np.zeros(bg.shape[:2], bool)
+    for t in np.linspace(0.0, 3.0, 6):
+        browser.run("viewer.animator.seek(arguments[0]); viewer.set_dirty();", float(t))
+        mask = _focus_mask(browser, bg)
+        edge = mask[:3].any() or mask[-3:].any() or mask[:, :3].any() or mask[:, -3:].any()
+        assert not edge, f"the hand touches the border at t = {t} s"
+        fills.append(mask.mean())
+        union |= mask
+    rows, cols = np.flatnonzero(union.any(axis=1)), np.flatnonzero(union.any(axis=0))
+    span = max((rows[-1] - rows[0]) / union.shape[0], (cols[-1] - cols[0]) / union.shape[1])
+    print(f"hand travel {travel * 1000:.0f} mm; hand fill per seek time {[f'{f:.1%}' for f in fills]}; "
+          f"the motion spans {span:.0%} of the page")
+    assert min(fills) > 0.03
+    assert span > 0.6  # framed on the whole motion: it uses most of the page

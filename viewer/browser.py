@@ -67,7 +67,8 @@ def unavailable_reason() -> str | None:
 
 
 class Browser:
-    """One headless Chromium window (``size`` = (width, height) px), closed by :meth:`close`."""
+    """One headless Chromium page of ``size`` = (width, height) px (screenshots are that size),
+    closed by :meth:`close`."""
 
     def __init__(self, size: tuple[int, int] = (800, 600)):
         reason = unavailable_reason()
@@ -90,6 +91,11 @@ class Browser:
             shutil.rmtree(self._profile, ignore_errors=True)
             raise BrowserError(f"chromium did not start: {str(exc).splitlines()[0]}") from None
         self.driver.set_page_load_timeout(60)
+        try:  # the page itself exactly ``size`` (the window size includes the browser's frame)
+            self.driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride", {
+                "width": int(size[0]), "height": int(size[1]), "deviceScaleFactor": 1, "mobile": False})
+        except Exception:  # not a Chromium driver: keep the window size
+            pass
 
     def open(self, url_or_file: str | Path) -> None:
         s = str(url_or_file)

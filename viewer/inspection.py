@@ -11,9 +11,10 @@ Two layers:
   optionally the manipulability ellipsoid (:mod:`hiro.viewer.ellipsoid`).
 
 meshcat paths (under ``/meshcat/hiro``): the bodies (see :mod:`hiro.viewer.scene`), then
-``forces/<sensor>``, ``wrench/force``, ``wrench/moment``, ``ellipsoid``. The group ``hiro`` is
-shifted so that the scene ``centre`` (the tool origin) sits at meshcat's origin, where the camera
-looks.
+``forces/<sensor>``, ``wrench/force``, ``wrench/moment``, ``ellipsoid``. The camera frames the
+hand and the tool (:mod:`hiro.viewer.camera`): the group ``hiro`` is shifted so that the centre of
+their bounding box sits at meshcat's origin, where the camera looks, from a distance at which they
+fill the page.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from hiro.robot import FINGERS
 
 from . import colors
 from .arrows import ArrowStyle, add_arrow, auto_scale, set_arrow
+from .camera import View, scene_view, show_view
 from .scene import Look, Scene
 
 FINGER_LINKS = ("l1", "l2", "l3")
@@ -53,14 +55,17 @@ class Inspection:
 
     ``connected``: finger -> tool contact it holds. ``arrows``: list of :class:`Arrow`.
     ``ellipsoid``: ``(centre (3,), R (3, 3), radii (3,))`` in world coordinates [m] or None.
-    ``centre``: world point [m] put at the meshcat origin (camera target).
+    ``centre``: world point [m] put at the meshcat origin (camera target) and ``distance`` [m]
+    of the camera from it; ``None`` (default): framed on the hand and the tool at draw time
+    (:func:`hiro.viewer.camera.scene_view`).
     ``numbers``: the figures behind the overlays (printed by the command line).
     """
 
     connected: dict[str, str] = field(default_factory=dict)
     arrows: list[Arrow] = field(default_factory=list)
     ellipsoid: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-    centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    centre: np.ndarray | None = None
+    distance: float | None = None
     numbers: dict = field(default_factory=dict)
 
 
@@ -88,9 +93,10 @@ def finger_style(connected: dict[str, str], fingers=FINGERS):
 def draw_inspection(vis, world, inspection: Inspection, *, root: str = "hiro") -> Scene:
     """Draw ``world`` and the overlays of ``inspection`` under ``vis[root]``; returns the scene."""
     scene = Scene(world, root=root, style=finger_style(inspection.connected))
-    shift = np.eye(4)
-    shift[:3, 3] = -np.asarray(inspection.centre, float)
-    vis[root].set_transform(shift)
+    view = scene_view(scene)  # the hand and the tool (the arrows may reach out of the frame)
+    view = View(view.centre if inspection.centre is None else np.asarray(inspection.centre, float),
+                view.distance if inspection.distance is None else float(inspection.distance))
+    show_view(vis, view, root)
     scene.draw(vis)
     for a in inspection.arrows:
         node = vis[root][a.path]
@@ -104,20 +110,7 @@ def draw_inspection(vis, world, inspection: Inspection, *, root: str = "hiro") -
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = R, c
         node.set_transform(T)
-    set_camera(vis)
     return scene
-
-
-def set_camera(vis, distance: float = 0.25) -> None:
-    """Hide meshcat's grid and axes (a floor and a frame that mean nothing here, the axes' colours
-    would mix with the overlays') and look at the meshcat origin from the front-right, above
-    (meshcat 0.3.2 has no set_cam_pos: the camera object's ``position`` is in the y-up frame,
-    ``[x, z, -y]``)."""
-    vis["/Grid"].set_property("visible", False)
-    vis["/Axes"].set_property("visible", False)
-    d = np.array([0.55, -0.65, 0.5])
-    x, y, z = distance * d / np.linalg.norm(d)
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [float(x), float(z), float(-y)])
 
 
 # ---------------------------------------------------------------- from an assembly
@@ -232,5 +225,4 @@ def inspect_assembly(asm, forces: dict[str, np.ndarray] | None = None, *, f_C=No
             ins.ellipsoid = (origin, R_wb @ R, radii * (0.04 / max(float(radii.max()), 1e-12)))
     for (f, _), v in zip(pairs, f_C.reshape(-1, 3)):
         ins.numbers[f"f_C {f} [N, hand base]"] = v.round(4).tolist()
-    ins.centre = origin
     return ins

@@ -33,8 +33,8 @@ from hiro import rotations
 from hiro.errors import HiroInputError
 
 from .arrows import arrow_frames, auto_scale
-from .inspection import (FINGER_FORCE_STYLE, TOOL_FORCE_STYLE, TOOL_MOMENT_STYLE, finger_style,
-                         set_camera)
+from .camera import View, scene_view, show_view
+from .inspection import FINGER_FORCE_STYLE, TOOL_FORCE_STYLE, TOOL_MOMENT_STYLE, finger_style
 from .scene import Scene, skeletons_of
 
 DISPLAY_FPS = 30.0
@@ -182,6 +182,7 @@ class Playback:
     arrows: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     centre: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    distance: float = 0.25
 
     def track(self, path: str, name: str = "position") -> np.ndarray:
         """Track ``name`` (position (m, 3) [m], quaternion (m, 4) x y z w, scale (m, 3)) of the
@@ -257,8 +258,6 @@ def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "h
             w = tool_wrench(asm.D_tool(), f_C)
             W[k] = np.concatenate([R_wb @ w[:3], R_wb @ w[3:6]])
             tool_origin[k] = tool.getRootBodyNode().getWorldTransform().translation()
-        if k == 0:
-            centre = playback_centre(model)
 
     anim = ma.Animation(default_framerate=fps)
     for i, b in enumerate(scene.bodies):
@@ -287,31 +286,18 @@ def log_animation(log, model: Model, *, fps: float = DISPLAY_FPS, root: str = "h
             "bodies": nb, "force arrows": len(arrows)}
     if closes_loop:
         info["tool pose from loop closure, max residual [m]"] = residual
-    return Playback(anim, scene, times, arrows, info, centre)
+    view = scene_view(scene, T)  # the whole motion of the hand and the tool stays in view
+    return Playback(anim, scene, times, arrows, info, view.centre, view.distance)
 
 
 def draw_playback(vis, pb: Playback, *, root: str = "hiro", play: bool = True) -> None:
-    """Send the scene, the arrow objects and the animation of ``pb`` to ``vis``; the first
-    frame's tool origin (else hand base) is put at meshcat's origin, where the camera looks."""
+    """Send the scene, the arrow objects and the animation of ``pb`` to ``vis``; the camera frames
+    the hand and the tool over the whole motion (``pb.centre`` at meshcat's origin, the camera
+    ``pb.distance`` away; :func:`hiro.viewer.camera.scene_view`)."""
     from .arrows import add_arrow
 
-    shift = np.eye(4)
-    shift[:3, 3] = -np.asarray(pb.centre, float)
-    vis[root].set_transform(shift)
+    show_view(vis, View(pb.centre, pb.distance), root)
     pb.scene.draw(vis)
     for path, style in pb.arrows.items():
         add_arrow(vis[root][path], style)
-    set_camera(vis)
     vis.set_animation(pb.animation, play=play, repetitions=1)
-
-
-def playback_centre(model: Model) -> np.ndarray:
-    """Where the camera looks: the tool origin, else the hand base, else 0 (current state)."""
-    tool = model.asm.tool_skel if model.asm is not None else None
-    if tool is not None:
-        return np.asarray(tool.getRootBodyNode().getWorldTransform().translation(), float)
-    for sk in skeletons_of(model.world):
-        b = sk.getBodyNode("hand_base")
-        if b is not None:
-            return np.asarray(b.getWorldTransform().translation(), float)
-    return np.zeros(3)
