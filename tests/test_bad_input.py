@@ -51,6 +51,10 @@ def no_work(monkeypatch):
     (["simulate", "excitation", "--duration", "nan", "--out", "{tmp}/a.csv"], "--duration"),
     (["simulate", "excitation", "--duration", "0.01", "--dt", "1e-9", "--out", "{tmp}/a.csv"], "--dt must be in"),
     (["simulate", "excitation", "--duration", "1", "--seed", "-3", "--out", "{tmp}/a.csv"], "--seed must be an integer >= 0"),
+    (["bench", "connect", "--repeat", "0"], "--repeat must be a number > 0"),
+    (["bench", "model", "--ticks", "-1"], "--ticks must be a number > 0"),
+    (["bench", "view", "--duration", "1e9"], "--duration must be at most 600"),
+    (["bench", "diagnose", "--start", "-1"], "--start must be a number >= 0"),
 ])
 def test_absurd_sizes_and_seeds_are_one_line_exit_2(capsys, tmp_path, argv, needle):
     argv = [a.format(tmp=tmp_path) for a in argv]

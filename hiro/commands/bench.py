@@ -33,7 +33,31 @@ def _print(name: str, result: dict) -> None:
         print(f"  {key:<{width}}  {val}")
 
 
+#: Numeric benchmark options that must be > 0 (the others must be >= 0), with their maxima.
+_POSITIVE = {"repeat": 1000, "ticks": 10_000_000, "duration": 600.0, "poses": None, "fps": None, "draws": None}
+_MAXIMA = {"long": 600.0, "clean": None}
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Every numeric option of a benchmark is a finite number >= 0 (> 0 for counts, durations and
+    rates) and within its maximum; else :class:`HiroInputError` naming the option."""
+    import math
+
+    from hiro.errors import HiroInputError
+
+    for name, v in vars(args).items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            continue
+        opt = "--" + name.replace("_", "-")
+        if not math.isfinite(v) or v < 0 or (name in _POSITIVE and v <= 0):
+            raise HiroInputError(f"{opt} must be a number {'> 0' if name in _POSITIVE else '>= 0'}, got {v}")
+        top = _POSITIVE.get(name, _MAXIMA.get(name))
+        if top is not None and v > top:
+            raise HiroInputError(f"{opt} must be at most {top:g}, got {v:g}")
+
+
 def _run(args: argparse.Namespace) -> int:
+    check_options(args)
     benches = _benchmarks()
     names = list(benches) if args.bench == "all" else [args.bench]
     results = {}
