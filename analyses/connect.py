@@ -9,8 +9,8 @@ For a tool (URDF + sidecar) and its working region (:mod:`hiro.analyses.region`)
 2. **Every candidate set.** Every subset of 2..5 fingers (at most one finger per sphere) and every
    assignment finger → contact. Per set: the mobility counted from the DART model
    (:mod:`hiro.analyses.mobility`: N, m, Σl, M, D, F_tool), requirements (2) M ≥ F_tool and
-   (3) D ≥ M; the instantaneous ranks of D_tool and A = [J_CF, −D_tool]; PI = α W_A + β W_q
-   (:mod:`hiro.analyses.performance`) at every reachable pose.
+   (3) D ≥ M; the instantaneous ranks of D_tool and A = [J_CF, −D_tool]; PI = α W̄_A + β W_q
+   (:mod:`hiro.performance`, W̄_A = W_A^(1/d) normalised) at every reachable pose.
 3. **Verdict** in this order: requirement fails → unreachable at the nominal pose → reachable at
    fewer than ``min_reach`` of the poses → singular (an idle motion or a finger singularity at
    the nominal pose or anywhere in the region) → a joint on its limit at the nominal pose → ok.
@@ -30,7 +30,8 @@ import numpy as np
 
 from hiro.analyses.mobility import (RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous,
                                     min_fingers_for)
-from hiro.analyses.performance import DEFAULT_VARIANT, VARIANTS, conditioning, scale_vector, w_a_all, w_q
+from hiro.performance import (DEFAULT_VARIANT, VARIANTS, conditioning, normalise_w_a, performance_index, scale_vector,
+                              w_a_all, w_a_dimension, w_q)
 from hiro.analyses.region import sample_region
 from hiro.assembly import load_robot
 from hiro.errors import HiroInputError
@@ -264,7 +265,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
     Jp = table.J[idx][:, fi, ci]
     wa = w_a_all(Dp, Jp)
     wq = table.wq[idx][:, fi, ci].sum(axis=1)
-    pi_all = alpha * wa[variant] + beta * wq
+    pi_all = performance_index(normalise_w_a(wa[variant], w_a_dimension(variant, Dp.shape[-1], n)), wq, alpha, beta)
     cond = conditioning(Dp, Jp)
     wa0 = {k: float(v[0]) for k, v in wa.items()}
     common = dict(pi_nom=float(pi_all[0]), wa=wa0, wq0=float(wq[0]), cond=cond)

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from hiro.analyses.performance import scale_vector, w_a_all, w_q
+from hiro.performance import (log_abs_det_gradient, normalise_w_a, performance_index, scale_vector, w_a_all,
+                              w_a_dimension, w_q, w_q_gradient)
 from hiro.assembly import assemble
 from hiro.kinematics import so3_exp
 
@@ -58,3 +59,60 @@ def test_e_vanishes_at_a_finger_singularity():
     blocks = np.array([[np.eye(3), np.eye(3), np.diag([1.0, 1.0, 0.0])]])
     wa = w_a_all(Dh, blocks)
     assert wa["E"][0] == 0.0 and wa["C"][0] == 0.0 and np.isinf(wa["B"][0]) and wa["A"][0] > 0
+
+
+def test_normalised_w_a_is_the_geometric_mean_of_the_singular_values_and_commensurate(knife):
+    """W̄_A = W_A^(1/d) (d = 6 + 3n for E): the geometric mean of the singular values of D̂ and
+    Ĵ_CF; for the knife it is O(0.1-1), the size of W_q near a limit, not 1e-3."""
+    L = 0.11
+    Dh = knife.D_tool() * scale_vector(6, [], L)
+    blocks = np.array([knife.hand.contact_jacobian(f) / L for f in knife.fingers])
+    E = float(w_a_all(Dh[None], blocks[None])["E"][0])
+    d = w_a_dimension("E", 6, 3)
+    assert d == 15
+    sv = np.concatenate([np.linalg.svd(Dh, compute_uv=False)] + [np.linalg.svd(b, compute_uv=False) for b in blocks])
+    assert float(normalise_w_a(E, d)) == pytest.approx(np.exp(np.mean(np.log(sv))), rel=1e-9)
+    assert E < 1e-2 and 0.1 < float(normalise_w_a(E, d)) < 1.0
+    # a joint 0.1 rad from its limit costs the same order as W̄_A
+    wq_near = w_q(np.array([0.1, 0.5, 0.5]), np.zeros(3), np.ones(3), 15.0)
+    assert 0.1 < abs(wq_near) / float(normalise_w_a(E, d)) < 1.0
+    # monotone: same ranking as W_A for equal d; zero stays zero
+    vals = np.array([1e-5, 3e-4, 2e-3, 0.0])
+    assert np.array_equal(np.argsort(normalise_w_a(vals, d)), np.argsort(vals))
+    assert float(normalise_w_a(0.0, d)) == 0.0
+    assert float(performance_index(0.5, -0.1, 2.0, 3.0)) == pytest.approx(0.7)
+
+
+def test_w_q_gradient_matches_finite_differences():
+    rng = np.random.default_rng(3)
+    lo, hi = -np.ones(3), np.ones(3) * 1.5
+    q = rng.uniform(-0.8, 1.3, 3)
+    g = w_q_gradient(q, lo, hi, 15.0)
+    h = 1e-6
+    fd = np.array([(w_q(q + h * e, lo, hi, 15.0) - w_q(q - h * e, lo, hi, 15.0)) / (2 * h) for e in np.eye(3)])
+    assert np.allclose(g, fd, rtol=1e-6, atol=1e-8)
+
+
+def test_log_det_gradient_of_a_finger_matches_finite_differences(knife):
+    """∂ log|det(D_Fi J_Fi)|/∂q_i from ẑ × J against central differences through DART."""
+    import dartpy as dart
+    hand = knife.hand
+    sk = knife.robot
+    q0 = sk.getPositions().copy()
+    W = dart.dynamics.Frame.World()
+    for f in ("thumb", "index"):
+        idx = hand.dof_lists[f]
+        Jl = sk.getLinearJacobian(hand.seat[f], W)[:, idx]
+        Ja = sk.getAngularJacobian(hand.seat[f], W)[:, idx]
+        g = log_abs_det_gradient(Jl, Ja)
+        fd = np.zeros(3)
+        h = 1e-6
+        for j in range(3):
+            vals = []
+            for s in (h, -h):
+                q = q0.copy(); q[idx[j]] += s
+                sk.setPositions(q)
+                vals.append(np.log(abs(np.linalg.det(sk.getLinearJacobian(hand.seat[f], W)[:, idx]))))
+            fd[j] = (vals[0] - vals[1]) / (2 * h)
+        sk.setPositions(q0)
+        assert np.allclose(g, fd, rtol=1e-5, atol=1e-6), (f, g, fd)

@@ -1,6 +1,7 @@
-"""The performance index that chooses the finger set (spec §3.4, T-RO 2013 eqs. 4, 5, 14-16).
+"""The performance index of a grasp: the connection analysis ranks finger sets by it and the arm
+controller raises it (spec §3.4 and §5.1, T-RO 2013 eqs. 4, 5, 14-16, 27).
 
-    PI  = α W_A + β W_q                                                          (14)
+    PI  = α W̄_A + β W_q ,   W̄_A = W_A^(1/d)                                     (14), normalised
     W_q = − Σ_i Σ_j [ exp(−γ (q_ij − a_ij)) + exp(γ (q_ij − b_ij)) ]              (16)
 
 a_ij < b_ij are the joint limits [rad], γ [1/rad] the penalty sharpness (``params/hiro3.toml``
@@ -26,6 +27,24 @@ quantities the paper names ("a manipulability measure of the haptic finger" and
 det(D_toolᵀD_tool)), it is finite everywhere (B and C blow up or vanish together and D divides
 by the grasp determinant), and |det Ĵ_CF| = Π_i |det Ĵ_Fi| separates finger assignments even
 when the contact points are fixed, which A alone cannot.
+
+**Normalisation (W̄_A = W_A^(1/d)).** Every variant is a product of d singular values of
+dimensionless maps (A, B, C, D: the 6+k singular values of D̂, B̂ or J_t; E: those of D̂ times the
+3n of Ĵ_CF, d = 6+k+3n). The raw product shrinks geometrically with d (the knife's E ≈ 1e-3 with
+d = 15, beside W_q ≈ −0.02), so that the joint-limit term alone would rank finger sets and drive
+the arm. W̄_A = W_A^(1/d) is the geometric mean of those singular values: a typical gain of the
+map, O(0.1-1) for every tool and finger count, still zero at both kinds of singularity and
+monotone in W_A (it ranks grasps with the same d exactly as W_A does). W_q is left as eq. (16):
+−e^(−γ m) per joint at a margin m from its limit, −1 on the limit. With γ = 15 rad⁻¹ a joint
+0.1 rad from its limit costs 0.22, about a third of the knife's W̄_A ≈ 0.63: the two terms now
+trade against each other. ``hiro connect`` and the arm controller use the same
+:func:`performance_index`.
+
+**Gradient for the arm (eq. 27).** With the contacts held in the world, moving the arm leaves
+the tool still, so D_tool's singular values (which depend only on relative positions) do not
+change; only the finger angles do, dq_Fi/dq_A = −(D_Fi J_Fi)⁻¹ J_seat_i,A. Then
+∂ log W_E /∂q_A = Σ_i g_iᵀ dq_Fi/dq_A, with g_ij = ∂ log|det J_i|/∂q_ij = tr(J_i⁻¹ ∂J_i/∂q_ij)
+(:func:`log_abs_det_gradient`), and ∂W̄_A = (W̄_A / d) ∂ log W_A.
 """
 
 from __future__ import annotations
@@ -44,6 +63,46 @@ def scale_vector(n_tool: int, revolute_tool_joints: list[bool], L: float) -> np.
         if rev:
             s[6 + i] = 1.0 / L
     return s
+
+
+def w_a_dimension(variant: str, n_tool: int, n_contacts: int) -> int:
+    """d: the number of singular values whose product the W_A variant is (module docstring)."""
+    return n_tool + 3 * n_contacts if variant == "E" else n_tool
+
+
+def normalise_w_a(w_a, d: int):
+    """W̄_A = W_A^(1/d) (module docstring); +inf stays +inf, 0 stays 0. Shape preserved."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.power(np.clip(np.asarray(w_a, float), 0.0, None), 1.0 / d)
+
+
+def performance_index(w_a_bar, w_q_value, alpha: float = 1.0, beta: float = 1.0):
+    """PI = α W̄_A + β W_q (eq. 14 with the normalised W̄_A of :func:`normalise_w_a`)."""
+    return alpha * np.asarray(w_a_bar) + beta * np.asarray(w_q_value)
+
+
+def w_q_gradient(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: float) -> np.ndarray:
+    """∂W_q/∂q, eq. (16): γ e^(−γ(q−a)) − γ e^(γ(q−b)) [1/rad]. Shape (n,) → (n,)."""
+    return gamma * (np.exp(-gamma * (q - lower)) - np.exp(gamma * (q - upper)))
+
+
+def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
+    """∂ log|det J|/∂q_j for the translational Jacobian J (3×3) of a point on a serial chain of
+    three revolute joints, given J (3×3, columns ẑ_k × (p − o_k)) and the angular Jacobian J_ang
+    (3×3, columns the joint axes ẑ_k), in one frame fixed to the chain's base.
+
+    For a serial chain ∂J_k/∂q_j = ẑ_min(j,k) × J_max(j,k) (the column of the later joint
+    rotates about the earlier axis), and ∂ log|det J| = tr(J⁻¹ ∂J). Returns (3,) [1/rad].
+    """
+    Jinv = np.linalg.inv(J_lin)
+    g = np.empty(3)
+    for j in range(3):
+        dJ = np.empty((3, 3))
+        for k in range(3):
+            lo, hi = (j, k) if j <= k else (k, j)
+            dJ[:, k] = np.cross(J_ang[:, lo], J_lin[:, hi])
+        g[j] = np.sum(Jinv.T * dJ)  # tr(J⁻¹ dJ)
+    return g
 
 
 def w_q(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: float) -> np.ndarray:
