@@ -1,0 +1,158 @@
+"""Force distribution: the desired tool wrench becomes fingertip forces (spec §5.1, issue 8 item 1).
+
+Each tick, for n contacts and a desired generalised tool force F_d (n_wrench = 6 + k: force [N],
+moment [N·m] about the tool origin, then one torque [N·m] per revolute tool joint, e.g. the
+tweezers' hinge, eqs. 13 and 24)::
+
+    minimise    f_Cᵀ W f_C                                  f_C = col[f_C1 .. f_Cn] ∈ R³ⁿ [N]
+    subject to  D_toolᵀ f_C = F_d                           (n_wrench equalities, eqs. 13/24)
+                f_Ci ∈ P(max_force_i)                       (finger force limit, below)
+                f_Ci · u_i ≤ pull_off_i                     (magnet: tensile component)
+
+f_Ci is the force finger i applies on its sphere, in the frame of D_tool's rows (Σ_b for
+:class:`hiro.kinematics.ToolKinematics`); u_i (unit) is the direction along which that force pulls
+the ball out of its magnet seat. W = diag(w_i I₃) (``weights`` (n,) or (3n,), default 1).
+
+**Force limit, a polyhedral inner approximation of the ball ‖f_Ci‖ ≤ max_force_i.** P(R) is the
+cuboctahedron {|f_x|, |f_y|, |f_z| ≤ R/√2 and |f_x| + |f_y| + |f_z| ≤ √2 R}: its 12 vertices lie on
+the sphere of radius R, so every feasible force satisfies ‖f_Ci‖ ≤ R, and every force with
+‖f_Ci‖ ≤ R/√2 ≈ 0.71 R is feasible (along a face diagonal the full R is reached, along a body
+diagonal 0.82 R). Rows: the box as variable bounds, the octahedron as 4 two-sided rows per contact,
+the magnet as 1 row: 5n rows.
+
+**Infeasible ticks.** When no f_C satisfies the equality and the limits (the solver says so), the
+second QP returns the least-squares-closest feasible forces::
+
+    minimise ‖D_toolᵀ f_C − F_d‖² + ε f_Cᵀ W f_C   subject to the same limits    (ε = 1e-6)
+
+and the result is flagged ``feasible = False``. A solver failure in that second QP (it is always
+feasible: f_C = 0 is) returns f_C = 0. Never NaN.
+
+The solver (``solver``, one of :data:`hiro.control.qp.SOLVERS`) is called through
+:class:`hiro.control.qp.DenseQP`: set up on the first tick, updated afterwards.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hiro.control.qp import DEFAULT_SOLVER, DenseQP
+from hiro.errors import HiroInputError
+
+#: The octahedral face normals (each row gives the two faces ±s·f ≤ √2 R).
+_OCTA = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, -1.0], [1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]])
+EPS_LS = 1e-6
+TOL = 1e-6  # [N]: tolerance on the limits and the equality when checking a solution
+
+
+class DistributionError(HiroInputError):
+    """Bad input to the force distribution (a shape, a negative limit, a non-finite number)."""
+
+
+@dataclass(frozen=True)
+class DistributionLimits:
+    """Per-contact limits [N], shapes (n,).
+
+    max_force: bound on the norm of each fingertip force, imposed through the polyhedral inner
+        approximation of the module docstring (never exceeded; the full value is reached along
+        the polytope's vertex directions).
+    pull_off: magnet pull-off force: the tensile component f_Ci · u_i must stay below it.
+    """
+
+    max_force: np.ndarray
+    pull_off: np.ndarray
+
+
+@dataclass
+class DistributionResult:
+    f_C: np.ndarray        # (3n,) [N]
+    feasible: bool         # False: the least-squares-closest feasible forces were returned, tick flagged
+    residual: np.ndarray   # (n_wrench,) D_toolᵀ f_C − F_desired
+
+
+class ForceDistribution:
+    """The distribution QP of the module docstring, set up once for ``n_contacts`` and ``n_wrench``."""
+
+    def __init__(self, n_contacts: int, n_wrench: int, limits: DistributionLimits,
+                 weights: np.ndarray | None = None, solver: str = DEFAULT_SOLVER):
+        n = int(n_contacts)
+        if n < 1 or int(n_wrench) < 1:
+            raise DistributionError(f"force distribution: need n_contacts >= 1 and n_wrench >= 1, got {n_contacts}, {n_wrench}")
+        self.n, self.m = n, int(n_wrench)
+        mf = np.asarray(limits.max_force, float).reshape(-1)
+        po = np.asarray(limits.pull_off, float).reshape(-1)
+        if mf.shape != (n,) or po.shape != (n,):
+            raise DistributionError(f"force distribution: max_force and pull_off must have shape ({n},), "
+                                    f"got {mf.shape} and {po.shape}")
+        if not (np.all(np.isfinite(mf)) and np.all(mf > 0)):
+            raise DistributionError(f"force distribution: max_force must be finite and > 0 N, got {mf.tolist()}")
+        if not (np.all(np.isfinite(po)) and np.all(po >= 0)):
+            raise DistributionError(f"force distribution: pull_off must be finite and >= 0 N, got {po.tolist()}")
+        self.limits = DistributionLimits(mf.copy(), po.copy())
+        w = np.ones(n) if weights is None else np.asarray(weights, float).reshape(-1)
+        if w.shape == (n,):
+            w = np.repeat(w, 3)
+        if w.shape != (3 * n,) or not np.all(np.isfinite(w)) or not np.all(w > 0):
+            raise DistributionError(f"force distribution: weights must be (n,) or (3n,) positive numbers, got shape {w.shape}")
+        self.w = w
+        self.H = np.diag(2.0 * w)
+        self.g0 = np.zeros(3 * n)
+        a = np.repeat(mf / np.sqrt(2.0), 3)
+        self.lb, self.ub = -a, a.copy()
+        # rows: 4 octahedral rows per contact, then one magnet row per contact
+        self.C = np.zeros((5 * n, 3 * n))
+        self.l = np.empty(5 * n)
+        self.u = np.empty(5 * n)
+        for i in range(n):
+            self.C[4 * i:4 * i + 4, 3 * i:3 * i + 3] = _OCTA
+            self.l[4 * i:4 * i + 4] = -np.sqrt(2.0) * mf[i]
+            self.u[4 * i:4 * i + 4] = np.sqrt(2.0) * mf[i]
+        self.l[4 * n:] = -np.inf
+        self.u[4 * n:] = po
+        self.solver = solver
+        self.qp_eq = DenseQP(3 * n, self.m, 5 * n, solver)
+        self.qp_ls = DenseQP(3 * n, 0, 5 * n, solver)
+        self.AT = np.zeros((self.m, 3 * n))
+
+    def _check(self, D_tool, F_desired, pull_dirs):
+        n, m = self.n, self.m
+        D = np.asarray(D_tool, float)
+        F = np.asarray(F_desired, float).reshape(-1)
+        U = np.asarray(pull_dirs, float)
+        if D.shape != (3 * n, m) or F.shape != (m,) or U.shape != (n, 3):
+            raise DistributionError(f"force distribution: expected D_tool ({3 * n}, {m}), F_desired ({m},), pull_dirs ({n}, 3); "
+                                    f"got {D.shape}, {F.shape}, {U.shape}")
+        if not (np.all(np.isfinite(D)) and np.all(np.isfinite(F)) and np.all(np.isfinite(U))):
+            raise DistributionError("force distribution: D_tool, F_desired and pull_dirs must be finite")
+        return D, F, U
+
+    def satisfies_limits(self, f_C: np.ndarray, pull_dirs: np.ndarray, tol: float = TOL) -> bool:
+        """True when f_C is inside the polytope and below every magnet's pull-off force."""
+        f = np.asarray(f_C).reshape(self.n, 3)
+        ok_box = np.all(np.abs(f) <= self.ub.reshape(self.n, 3) + tol)
+        ok_oct = np.all(np.abs(f @ _OCTA.T) <= (np.sqrt(2.0) * self.limits.max_force)[:, None] + tol)
+        ok_mag = np.all(np.sum(f * pull_dirs, axis=1) <= self.limits.pull_off + tol)
+        return bool(ok_box and ok_oct and ok_mag)
+
+    def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray) -> DistributionResult:
+        """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3)."""
+        D, F, U = self._check(D_tool, F_desired, pull_dirs)
+        n = self.n
+        for i in range(n):
+            self.C[4 * n + i, 3 * i:3 * i + 3] = U[i]
+        self.AT[:] = D.T
+        sol = self.qp_eq.solve(self.H, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
+        if sol.ok:
+            f = sol.x
+            r = D.T @ f - F
+            scale = 1.0 + np.max(np.abs(F))
+            if np.max(np.abs(r)) <= 1e-4 * scale and self.satisfies_limits(f, U, 1e-4 * scale):
+                return DistributionResult(f, True, r)
+        # least-squares-closest feasible forces
+        H = 2.0 * (D @ D.T) + EPS_LS * self.H
+        g = -2.0 * (D @ F)
+        sol = self.qp_ls.solve(H, g, None, None, self.C, self.l, self.u, self.lb, self.ub)
+        f = sol.x if (sol.ok or self.satisfies_limits(sol.x, U, 1e-4)) else np.zeros(3 * n)
+        return DistributionResult(f, False, D.T @ f - F)

@@ -1,0 +1,126 @@
+"""Force distribution QP (issue 8 item 1) against scipy's SLSQP on the same problem, for every solver."""
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize
+
+from hiro.control.distribution import DistributionError, DistributionLimits, ForceDistribution
+from hiro.control.qp import SOLVERS, solver_available
+from hiro.kinematics import skew
+
+SOLVERS_HERE = [s for s in SOLVERS if solver_available(s)]
+
+
+def grasp_map(points):
+    """D_tool (3n × 6) of a rigid tool: ṗ_Ci = ṗ − [r_i×] ω."""
+    return np.vstack([np.hstack([np.eye(3), -skew(r)]) for r in points])
+
+
+PTS = np.array([[0.0, 0.025, 0.0], [0.040, -0.015, 0.0], [-0.030, -0.015, 0.010]])
+U = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [0.0, 0.6, 0.8]])
+LIM = DistributionLimits(np.array([3.6, 3.6, 3.0]), np.array([1.0, 4.5, 4.5]))
+SQ2 = np.sqrt(2.0)
+
+
+def polytope_constraints(lim, U, n):
+    cons = []
+    octa = np.array([[1, 1, 1], [1, 1, -1], [1, -1, 1], [-1, 1, 1]], float)
+    for i in range(n):
+        R = lim.max_force[i]
+        sl = slice(3 * i, 3 * i + 3)
+        for s in octa:
+            cons.append({"type": "ineq", "fun": lambda f, s=s, sl=sl, R=R: SQ2 * R - s @ f[sl]})
+            cons.append({"type": "ineq", "fun": lambda f, s=s, sl=sl, R=R: SQ2 * R + s @ f[sl]})
+        cons.append({"type": "ineq", "fun": lambda f, i=i, sl=sl: lim.pull_off[i] - U[i] @ f[sl]})
+    bounds = [(-R / SQ2, R / SQ2) for R in np.repeat(lim.max_force, 3)]
+    return cons, bounds
+
+
+def reference(D, F, lim, U, ls=False):
+    n = D.shape[0] // 3
+    cons, bounds = polytope_constraints(lim, U, n)
+    if ls:
+        fun = lambda f: np.sum((D.T @ f - F) ** 2) + 1e-6 * f @ f
+    else:
+        cons = cons + [{"type": "eq", "fun": lambda f: D.T @ f - F}]
+        fun = lambda f: f @ f
+    r = minimize(fun, np.zeros(3 * n), method="SLSQP", constraints=cons, bounds=bounds,
+                 options={"ftol": 1e-14, "maxiter": 500})
+    assert r.success, r.message
+    return r.x
+
+
+@pytest.mark.parametrize("solver", SOLVERS_HERE)
+def test_feasible_wrenches_match_the_reference_and_respect_the_limits(solver):
+    D = grasp_map(PTS)
+    fd = ForceDistribution(3, 6, LIM, solver=solver)
+    rng = np.random.default_rng(1)
+    active = 0
+    for _ in range(12):
+        F = np.concatenate([rng.normal(0, 1.5, 3), rng.normal(0, 0.03, 3)])
+        res = fd.solve(D, F, U)
+        if not res.feasible:
+            continue
+        ref = reference(D, F, LIM, U)
+        assert np.max(np.abs(res.residual)) < 1e-5
+        assert np.allclose(res.f_C, ref, atol=2e-4), (solver, res.f_C - ref)
+        f = res.f_C.reshape(3, 3)
+        assert np.all(np.linalg.norm(f, axis=1) <= LIM.max_force + 1e-6)
+        assert np.all(np.sum(f * U, axis=1) <= LIM.pull_off + 1e-6)
+        # the unconstrained minimum-norm solution differs when a limit is active
+        mn = D @ np.linalg.solve(D.T @ D, F)
+        active += not np.allclose(mn, res.f_C, atol=1e-4)
+    assert active >= 1  # the draws exercise the limits
+
+
+@pytest.mark.parametrize("solver", SOLVERS_HERE)
+def test_magnet_limit_moves_force_to_other_contacts(solver):
+    """Lifting the tool off contact 1 (pull along u_1) is capped at its 1 N pull-off force."""
+    D = grasp_map(PTS)
+    fd = ForceDistribution(3, 6, LIM, solver=solver)
+    F = np.array([0.0, 0.0, 1.6, 0.025, 0.0, 0.0])  # up, with a moment about x loading contact 1
+    mn = (D @ np.linalg.solve(D.T @ D, F)).reshape(3, 3)
+    assert mn[0] @ U[0] > LIM.pull_off[0]  # the unconstrained share would tear contact 1 off
+    res = fd.solve(D, F, U)
+    assert res.feasible
+    assert res.f_C[:3] @ U[0] <= LIM.pull_off[0] + 1e-6
+    assert np.max(np.abs(res.residual)) < 1e-5
+
+
+@pytest.mark.parametrize("solver", SOLVERS_HERE)
+def test_infeasible_wrench_returns_the_closest_feasible_forces(solver):
+    D = grasp_map(PTS)
+    fd = ForceDistribution(3, 6, LIM, solver=solver)
+    F = np.array([0.0, 0.0, -30.0, 0.2, -0.1, 0.0])  # far beyond 3 × 3.6 N
+    res = fd.solve(D, F, U)
+    assert not res.feasible
+    assert np.all(np.isfinite(res.f_C))
+    assert np.allclose(res.residual, D.T @ res.f_C - F)
+    assert fd.satisfies_limits(res.f_C, U)
+    ref = reference(D, F, LIM, U, ls=True)
+    # the least-squares distance is what is unique (f may move in the null space of D_toolᵀ)
+    assert np.linalg.norm(res.residual) == pytest.approx(np.linalg.norm(D.T @ ref - F), rel=1e-3)
+    # the tick after an infeasible one is solved normally
+    ok = fd.solve(D, np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]), U)
+    assert ok.feasible and np.max(np.abs(ok.residual)) < 1e-5
+
+
+def test_degenerate_map_never_gives_nan():
+    fd = ForceDistribution(3, 6, LIM)
+    res = fd.solve(np.zeros((9, 6)), np.ones(6), U)
+    assert not res.feasible and np.all(np.isfinite(res.f_C)) and np.all(np.isfinite(res.residual))
+
+
+def test_bad_input_is_named():
+    with pytest.raises(DistributionError, match="max_force"):
+        ForceDistribution(3, 6, DistributionLimits(np.array([1.0, -1.0, 1.0]), np.ones(3)))
+    with pytest.raises(DistributionError, match="shape"):
+        ForceDistribution(3, 6, DistributionLimits(np.ones(2), np.ones(3)))
+    fd = ForceDistribution(3, 6, LIM)
+    with pytest.raises(DistributionError, match="D_tool"):
+        fd.solve(np.zeros((6, 6)), np.zeros(6), U)
+    with pytest.raises(DistributionError, match="finite"):
+        fd.solve(np.full((9, 6), np.nan), np.zeros(6), U)
+    from hiro.control.qp import UnknownSolverError, DenseQP
+    with pytest.raises(UnknownSolverError, match="--solver"):
+        DenseQP(3, solver="gurobi")
