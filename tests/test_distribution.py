@@ -40,10 +40,13 @@ def reference(D, F, lim, U, ls=False):
     n = D.shape[0] // 3
     cons, bounds = polytope_constraints(lim, U, n)
     if ls:
-        fun = lambda f: np.sum((D.T @ f - F) ** 2) + 1e-6 * f @ f
+        def fun(f):
+            return np.sum((D.T @ f - F) ** 2) + 1e-6 * f @ f
     else:
         cons = cons + [{"type": "eq", "fun": lambda f: D.T @ f - F}]
-        fun = lambda f: f @ f
+
+        def fun(f):
+            return f @ f
     r = minimize(fun, np.zeros(3 * n), method="SLSQP", constraints=cons, bounds=bounds,
                  options={"ftol": 1e-14, "maxiter": 500})
     assert r.success, r.message
