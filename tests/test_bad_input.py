@@ -31,6 +31,7 @@ def no_work(monkeypatch):
     import hiro.analyses.connect
     import hiro.assembly
     import hiro.simulate
+    import hiro.summary  # noqa: F401  (imported before patching: it binds `assemble` at import)
     import hiro.viewer.show
 
     def boom(*a, **k):
