@@ -279,7 +279,7 @@ def _focus_mask(browser, bg=None) -> np.ndarray:
     return np.abs(a.astype(int) - bg.astype(int)).max(axis=2) > 10
 
 
-def test_camera_frames_the_hand_and_the_tool(knife_page, browser, tmp_path):
+def test_camera_frames_the_hand_and_the_tool(asm, browser, tmp_path):
     """`hiro view knife --html` (the static page, 1024×768): the hand and the knife fill well over
     10 % of the screenshot (meshcat's default view of this model gave 5 %) and are not cut off at
     the border; the same for the tweezers served live."""
@@ -287,8 +287,10 @@ def test_camera_frames_the_hand_and_the_tool(knife_page, browser, tmp_path):
     from hiro.viewer import show_assembly
     from hiro.viewer.inspection import hold_forces
 
-    _, img = knife_page
-    assert img.shape[:2] == (768, 1024)
+    html = show_assembly(asm, f_C=_f_C(asm), html=tmp_path / "knife.html")
+    browser.open(html)
+    browser.wait_for(lambda o: any(p.endswith("wrench/moment/head") for p, _, _ in o))
+    assert browser.screenshot(0.5).shape[:2] == (768, 1024)
     mask = _focus_mask(browser)
     border = np.concatenate([mask[:2].ravel(), mask[-2:].ravel(), mask[:, :2].ravel(), mask[:, -2:].ravel()])
     print(f"knife: hand + tool fill {mask.mean():.1%} of the page, {border.mean():.1%} of the border")
