@@ -57,7 +57,7 @@ def no_work(monkeypatch):
     (["bench", "view", "--duration", "1e9"], "--duration must be at most 600"),
     (["bench", "diagnose", "--start", "-1"], "--start must be a number >= 0"),
 ])
-def test_absurd_sizes_and_seeds_are_one_line_exit_2(capsys, tmp_path, argv, needle):
+def test_absurd_sizes_and_seeds_are_one_line_exit_2(capsys, tmp_path, no_work, argv, needle):
     argv = [a.format(tmp=tmp_path) for a in argv]
     _refused(capsys, *argv, needle=needle)
     assert list(tmp_path.iterdir()) == []
