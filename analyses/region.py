@@ -32,14 +32,21 @@ class Region:
 MAX_POSES = 100_000
 
 
+def check_poses(n, arg: str = "--poses") -> int:
+    """``n`` if it is a pose count in [1, :data:`MAX_POSES`], else :class:`HiroInputError`."""
+    from hiro.errors import HiroInputError
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_POSES:
+        raise HiroInputError(f"{arg} must be in [1, {MAX_POSES}], got {n}")
+    return int(n)
+
+
 def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | None = None) -> Region:
     """``n`` poses of ``spec``'s working region (module docstring), pose 0 nominal; ``seed`` >= 0.
     ``joint_span`` overrides the sidecar's ``[region] joint_span``."""
-    from hiro.errors import HiroInputError
     from hiro.checks import check_seed
 
-    if not 1 <= n <= MAX_POSES:
-        raise HiroInputError(f"--poses must be in [1, {MAX_POSES}], got {n}")
+    check_poses(n)
     check_seed(seed)
     rng = np.random.default_rng(seed)
     reg = spec.region

@@ -16,6 +16,11 @@ def _run(args) -> int:
     from hiro.checks import parse_finger_list
     from hiro.outputs import check_output
 
+    from hiro.analyses.region import check_poses
+    from hiro.checks import check_seed
+
+    check_poses(args.poses)
+    check_seed(args.seed)
     fingers = parse_finger_list(args.fingers)
     if args.html is not None:
         check_output(args.html, "--html", force=args.force, suffixes=(".html", ".htm"))

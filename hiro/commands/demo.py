@@ -7,6 +7,9 @@ def _run(args) -> int:
     from hiro.analyses.connect import analyse, format_result
     from hiro.progress import Progress
 
+    from hiro.analyses.region import check_poses
+
+    check_poses(args.poses)
     code = 0
     for tool in ("knife", "tweezers"):
         print(f"==== hiro connect {tool} --poses {args.poses}")
