@@ -234,7 +234,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
                 reachable_fraction=frac, joint_angles_deg=angles)
     D_nom = Dh[0, ci].reshape(3 * n, -1)
     J_nom = table.J[0, fi, ci]
-    inst = instantaneous(D_nom, _blockdiag(J_nom), fnames)
+    inst = instantaneous(D_nom, block_diag(*J_nom), fnames)
     rank_mob = inst.rank_mobility - len(inst.idle)
     nan = float("nan")
 
@@ -304,10 +304,6 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
                       f"at the nominal pose", **common)
     worst = int(idx[int(np.argmin(pi_all))])
     return result("ok", "ok", "ok", pi=float(np.min(pi_all)), pi_med=float(np.median(pi_all)), worst=worst, **common)
-
-
-def _blockdiag(blocks: np.ndarray) -> np.ndarray:
-    return block_diag(*blocks)
 
 
 def format_result(res: ConnectResult, *, all_sets: bool = False) -> str:
