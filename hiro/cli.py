@@ -16,10 +16,18 @@ import sys
 from hiro.errors import HiroInputError
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument error (a missing argument, ``--poses abc``) is one line on stderr, exit code 2,
+    like every other bad input (argparse prints the whole usage first)."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     import hiro.commands
 
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="hiro",
         description="HIRO III and its tool-type devices: model, connection analysis, simulation, "
         "viewer, diagnosis of measured data.",

@@ -159,3 +159,15 @@ def test_check_output_rule(tmp_path):
         with pytest.raises(HiroInputError, match=msg) as e:
             check_output(**kwargs)
         assert str(e.value).startswith(kwargs["arg"])
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["connect", "knife", "--poses", "abc"], "argument --poses: invalid int value: 'abc'"),
+    (["view"], "the following arguments are required: TOOL|LOG"),
+    (["simulate", "excitation", "--duration", "1"], "required: --out"),
+])
+def test_argument_errors_are_one_line_exit_2(capsys, argv, needle):
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and needle in err and "usage:" not in err, err
