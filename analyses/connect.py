@@ -31,11 +31,11 @@ import numpy as np
 from hiro.analyses.mobility import (RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous,
                                     min_fingers_for)
 from hiro.analyses.performance import DEFAULT_VARIANT, VARIANTS, conditioning, scale_vector, w_a_all, w_q
-from hiro.analyses.region import sample_region
+from hiro.analyses.region import Region, sample_region
 from hiro.assembly import load_robot
 from hiro.errors import HiroInputError
 from hiro.ik import solve_finger_ik
-from hiro.kinematics import Hand, ToolKinematics, check_finger
+from hiro.kinematics import Hand, ToolKinematics, check_finger, iso
 from hiro.params import load_params, value
 from hiro.robot import FINGERS, finger_joints
 from hiro.tooldesc import ToolSpec, load_tool
@@ -95,6 +95,7 @@ class ConnectResult:
     min_fingers: int | None
     region: dict
     weights: dict
+    table: object = field(default=None, repr=False)   # the per-pair IK table (not serialised)
 
     def as_json(self) -> dict:
         mob = None
@@ -126,6 +127,149 @@ class _PairTable:
         self.wq = np.zeros(shp)
 
 
+class Evaluator:
+    """The connection analysis of one tool, reusable for many candidate tools.
+
+    Holds what is costly to build (the HIRO skeleton, :class:`~hiro.kinematics.Hand`, the tool
+    skeleton) so that :meth:`evaluate` can judge a candidate (a nominal pose ᵇT_tool and,
+    optionally, moved contact spheres) without reloading anything. :func:`analyse` is one
+    :meth:`evaluate` at the sidecar's pose; ``hiro place`` and ``hiro design`` call
+    :meth:`evaluate` for every candidate of their searches (:mod:`hiro.analyses.search`).
+    """
+
+    def __init__(self, tool: str | Path | ToolSpec, *, fingers: list[str] | None = None,
+                 variant: str = DEFAULT_VARIANT, params: dict | None = None):
+        if variant not in VARIANTS:
+            raise HiroInputError(f"--variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
+        self.params = P_ = params if params is not None else load_params()
+        self.spec = spec = tool if isinstance(tool, ToolSpec) else load_tool(tool)
+        self.pool = pool = list(FINGERS) if not fingers else [check_finger(f) for f in fingers]
+        if len(set(pool)) != len(pool):
+            raise HiroInputError("--fingers: a finger is named twice")
+        self.variant = variant
+        self.L = float(value(P_, "finger.l1")) + float(value(P_, "finger.l2"))
+        self.gamma = float(value(P_, "performance_index.gamma"))
+        self.alpha = float(value(P_, "performance_index.alpha"))
+        self.beta = float(value(P_, "performance_index.beta"))
+        self.robot = load_robot(P_)
+        self.hand = Hand(self.robot)
+        self.tskel = spec.skeleton()
+        self.tk = ToolKinematics(self.tskel, spec.contacts, self.hand)
+        self.scale = scale_vector(self.tk.n, [j.kind == "revolute" for j in spec.joints], self.L)
+        self._mob: dict[tuple[str, ...], MobilityCount] = {}
+        self._contact_joint = {c: self.tk.bodies[c].getParentJoint() for c in spec.contacts}
+        self.nominal_contacts = {c: self._contact_joint[c].getTransformFromParentBodyNode().translation().copy()
+                                 for c in spec.contacts}
+
+    def set_contacts(self, positions: dict[str, np.ndarray] | None) -> None:
+        """Move contact spheres: ``positions`` maps a contact to its centre [m] in its parent link's
+        frame (the URDF fixed joint's origin); the others go back to the URDF's. ``None``: all
+        back to the URDF."""
+        positions = positions or {}
+        for c, jnt in self._contact_joint.items():
+            T = np.eye(4)
+            T[:3, 3] = positions.get(c, self.nominal_contacts[c])
+            jnt.setTransformFromParentBodyNode(iso(T))
+
+    def mobility(self, fnames: list[str]) -> MobilityCount:
+        key = tuple(fnames)
+        if key not in self._mob:
+            self._mob[key] = count_mobility(self.robot, self.tskel, list(fnames))
+        return self._mob[key]
+
+    def evaluate(self, region: Region, *, min_reach: float = 0.95, min_size: int = 2, max_size: int = 5,
+                 sets: list[tuple[tuple[str, ...], tuple[str, ...]]] | None = None,
+                 progress=None) -> ConnectResult:
+        """Judge the candidate whose nominal pose is ``region.poses[0]`` (module docstring, steps
+        1-4). ``sets`` restricts the evaluation to given (fingers, contacts) assignments."""
+        if not 0.0 <= min_reach <= 1.0:
+            raise HiroInputError(f"--min-reach must be in [0, 1], got {min_reach}")
+        spec, hand, tk, pool = self.spec, self.hand, self.tk, self.pool
+        P = region.poses.shape[0]
+        contacts = spec.contacts
+        nc = len(contacts)
+        L = self.L
+        if sets is not None:
+            for fs, cs in sets:
+                for f in fs:
+                    if f not in pool:
+                        raise HiroInputError(f"--fingers: {f} is not in the finger pool ({', '.join(pool)})")
+                for c in cs:
+                    if c not in contacts:
+                        raise HiroInputError(f"contact {c!r} is not on the tool (it has {', '.join(contacts)})")
+            used_f = sorted({pool.index(f) for fs, _ in sets for f in fs})
+            used_c = sorted({contacts.index(c) for _, cs in sets for c in cs})
+            need = {(pool.index(f), contacts.index(c)) for fs, cs in sets for f, c in zip(fs, cs)}
+        else:
+            used_f, used_c, need = range(len(pool)), range(nc), None
+
+        # 1. contact positions, D̂_i rows and finger IK at every pose
+        Dh = np.zeros((P, nc, 3, tk.n))
+        Cb = np.zeros((P, nc, 3))
+        table = _PairTable(P, pool, contacts)
+        warm = {}
+        for p in range(P):
+            tk.set_pose_base(region.poses[p], region.joints[p] if spec.k else None)
+            S = tk._S()
+            for ci, c in enumerate(contacts):
+                Cb[p, ci] = tk.contact_base(c)
+                Dh[p, ci] = tk.D_i(c, S) * self.scale
+            for fi in used_f:
+                f = pool[fi]
+                lo, hi = hand.lower[f], hand.upper[f]
+                for ci in used_c:
+                    if need is not None and (fi, ci) not in need:
+                        continue
+                    c = contacts[ci]
+                    if p == 0:
+                        r = solve_finger_ik(hand, f, Cb[p, ci])
+                        warm[f, c] = r
+                    else:
+                        w = warm[f, c]
+                        if not w.reached:
+                            # every set using this pair is rejected at the nominal pose already
+                            continue
+                        r = solve_finger_ik(hand, f, Cb[p, ci], q0=w.q, seeds=0, max_iter=25)
+                        if not r.reached:
+                            r = solve_finger_ik(hand, f, Cb[p, ci], q0=w.q, seeds=2)
+                    table.q[p, fi, ci] = r.q
+                    table.dist[p, fi, ci] = r.distance
+                    table.reached[p, fi, ci] = r.reached
+                    table.at_limit[p, fi, ci] = bool(np.any(r.q - lo < LIMIT_TOL) or np.any(hi - r.q < LIMIT_TOL))
+                    table.J[p, fi, ci] = r.J / L
+                    table.wq[p, fi, ci] = w_q(r.q, lo, hi, self.gamma)
+            if progress is not None:
+                progress(p + 1, P)
+
+        # 2. candidate sets
+        results: list[SetResult] = []
+        joint_names = [j.name for j in spec.joints]
+        origin0 = region.poses[0][:3, 3]
+        if sets is None:
+            todo = []
+            for n in range(max(2, min_size), min(max_size, len(pool), nc) + 1):
+                for fs in itertools.combinations(range(len(pool)), n):
+                    for cs in itertools.permutations(range(nc), n):
+                        todo.append((fs, cs))
+        else:
+            todo = [(tuple(pool.index(f) for f in fs), tuple(contacts.index(c) for c in cs)) for fs, cs in sets]
+        for fs, cs in todo:
+            mob = self.mobility([pool[i] for i in fs])
+            results.append(_evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, self.alpha, self.beta,
+                                     self.variant, min_reach, origin0, joint_names, L, hand))
+        # 3. choose
+        ok = [s for s in results if s.verdict == "ok"]
+        chosen = None
+        min_fingers = None
+        if ok:
+            min_fingers = min(len(s.fingers) for s in ok)
+            chosen = max((s for s in ok if len(s.fingers) == min_fingers), key=lambda s: s.pi)
+        return ConnectResult(spec.name, str(spec.urdf), spec.k, spec.f_tool, self.variant, P, results, chosen,
+                             self.mobility(chosen.fingers) if chosen else None, min_fingers,
+                             dict(spec.region), {"alpha": self.alpha, "beta": self.beta, "gamma": self.gamma, "L": L},
+                             table)
+
+
 def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str] | None = None,
             variant: str = DEFAULT_VARIANT, seed: int = 0, min_reach: float = 0.95,
             min_size: int = 2, max_size: int = 5, progress=None, params: dict | None = None) -> ConnectResult:
@@ -135,82 +279,9 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
         raise HiroInputError(f"--variant must be one of {', '.join(VARIANTS)}, got {variant!r}")
     if not 0.0 <= min_reach <= 1.0:
         raise HiroInputError(f"--min-reach must be in [0, 1], got {min_reach}")
-    P_ = params if params is not None else load_params()
-    spec = tool if isinstance(tool, ToolSpec) else load_tool(tool)
-    pool = list(FINGERS) if not fingers else [check_finger(f) for f in fingers]
-    if len(set(pool)) != len(pool):
-        raise HiroInputError("--fingers: a finger is named twice")
-    L = float(value(P_, "finger.l1")) + float(value(P_, "finger.l2"))
-    gamma = float(value(P_, "performance_index.gamma"))
-    alpha = float(value(P_, "performance_index.alpha"))
-    beta = float(value(P_, "performance_index.beta"))
-
-    robot = load_robot(P_)
-    hand = Hand(robot)
-    tskel = spec.skeleton()
-    tk = ToolKinematics(tskel, spec.contacts, hand)
-    region = sample_region(spec, poses, seed)
-    P = region.poses.shape[0]
-    contacts = spec.contacts
-    nc = len(contacts)
-    scale = scale_vector(tk.n, [j.kind == "revolute" for j in spec.joints], L)
-
-    # 1. contact positions, D̂_i rows and finger IK at every pose
-    Dh = np.zeros((P, nc, 3, tk.n))
-    Cb = np.zeros((P, nc, 3))
-    table = _PairTable(P, pool, contacts)
-    warm = {}
-    for p in range(P):
-        tk.set_pose_base(region.poses[p], region.joints[p] if spec.k else None)
-        S = tk._S()
-        for ci, c in enumerate(contacts):
-            Cb[p, ci] = tk.contact_base(c)
-            Dh[p, ci] = tk.D_i(c, S) * scale
-        for fi, f in enumerate(pool):
-            lo, hi = hand.lower[f], hand.upper[f]
-            for ci, c in enumerate(contacts):
-                if p == 0:
-                    r = solve_finger_ik(hand, f, Cb[p, ci])
-                    warm[f, c] = r
-                else:
-                    w = warm[f, c]
-                    if not w.reached:
-                        # every set using this pair is rejected at the nominal pose already
-                        continue
-                    r = solve_finger_ik(hand, f, Cb[p, ci], q0=w.q, seeds=0, max_iter=25)
-                    if not r.reached:
-                        r = solve_finger_ik(hand, f, Cb[p, ci], q0=w.q, seeds=2)
-                table.q[p, fi, ci] = r.q
-                table.dist[p, fi, ci] = r.distance
-                table.reached[p, fi, ci] = r.reached
-                table.at_limit[p, fi, ci] = bool(np.any(r.q - lo < LIMIT_TOL) or np.any(hi - r.q < LIMIT_TOL))
-                table.J[p, fi, ci] = r.J / L
-                table.wq[p, fi, ci] = w_q(r.q, lo, hi, gamma)
-        if progress is not None:
-            progress(p + 1, P)
-
-    # 2. candidate sets
-    mob_by_set: dict[tuple[str, ...], MobilityCount] = {}
-    sets: list[SetResult] = []
-    joint_names = [j.name for j in spec.joints]
-    origin0 = region.poses[0][:3, 3]
-    for n in range(max(2, min_size), min(max_size, len(pool), nc) + 1):
-        for fs in itertools.combinations(range(len(pool)), n):
-            fnames = [pool[i] for i in fs]
-            mob = mob_by_set[tuple(fnames)] = count_mobility(robot, tskel, fnames)
-            for cs in itertools.permutations(range(nc), n):
-                sets.append(_evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant,
-                                      min_reach, origin0, joint_names, L, hand))
-    # 3. choose
-    ok = [s for s in sets if s.verdict == "ok"]
-    chosen = None
-    min_fingers = None
-    if ok:
-        min_fingers = min(len(s.fingers) for s in ok)
-        chosen = max((s for s in ok if len(s.fingers) == min_fingers), key=lambda s: s.pi)
-    return ConnectResult(spec.name, str(spec.urdf), spec.k, spec.f_tool, variant, P, sets, chosen,
-                         mob_by_set[tuple(chosen.fingers)] if chosen else None, min_fingers,
-                         dict(spec.region), {"alpha": alpha, "beta": beta, "gamma": gamma, "L": L})
+    ev = Evaluator(tool, fingers=fingers, variant=variant, params=params)
+    region = sample_region(ev.spec, poses, seed)
+    return ev.evaluate(region, min_reach=min_reach, min_size=min_size, max_size=max_size, progress=progress)
 
 
 def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, min_reach, origin0,

@@ -27,7 +27,10 @@ class Region:
     joints: np.ndarray  # (P, k) tool joint values
 
 
-def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | None = None) -> Region:
+def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | None = None,
+                  pose: np.ndarray | None = None) -> Region:
+    """``n`` poses of the working region around ``pose`` (default the sidecar's ᵇT_tool). The
+    draws do not depend on ``pose``: the same seed moves a candidate pose by the same offsets."""
     if n < 1:
         from hiro.errors import HiroInputError
         raise HiroInputError(f"--poses must be >= 1, got {n}")
@@ -37,11 +40,12 @@ def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | Non
     cone = math.radians(reg["cone_deg"])
     spin = math.radians(reg["spin_deg"])
     span = float(reg.get("joint_span", 0.25) if joint_span is None else joint_span)
-    poses = np.repeat(spec.pose[None], n, axis=0)
+    T0 = spec.pose if pose is None else np.asarray(pose, float)
+    poses = np.repeat(T0[None], n, axis=0)
     joints = np.array([[j.nominal for j in spec.joints]] * n, float).reshape(n, spec.k)
-    R0 = spec.pose[:3, :3]
+    R0 = T0[:3, :3]
     for i in range(1, n):
-        poses[i, :3, 3] = spec.pose[:3, 3] + rng.uniform(-box, box)
+        poses[i, :3, 3] = T0[:3, 3] + rng.uniform(-box, box)
         phi = rng.uniform(0, 2 * math.pi)
         theta = math.acos(rng.uniform(math.cos(cone), 1.0))
         psi = rng.uniform(-spin, spin)

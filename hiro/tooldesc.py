@@ -94,6 +94,11 @@ class ToolSpec:
     raw: dict = field(default_factory=dict)
 
     @property
+    def has_pose(self) -> bool:
+        """The sidecar gives a ``[pose]`` (see ``load_tool(require_pose=False)``)."""
+        return "pose" in self.raw
+
+    @property
     def k(self) -> int:
         """Number of tool joints."""
         return len(self.joints)
@@ -159,9 +164,10 @@ def _num(table: dict, key: str, where: str, default: float, *, nonneg: bool = Fa
     return float(v)
 
 
-def load_tool(tool: str | Path) -> ToolSpec:
+def load_tool(tool: str | Path, *, require_pose: bool = True) -> ToolSpec:
     """Load and validate a tool description; every problem is a one-line
-    :class:`ToolDescriptionError` naming the file."""
+    :class:`ToolDescriptionError` naming the file. ``require_pose=False`` (``hiro place``) accepts
+    a sidecar without ``[pose]``: ``pose`` is then the identity and ``has_pose`` False."""
     urdf = resolve_tool_path(tool)
     sidecar = urdf.with_suffix(".toml")
     from hiro.errors import HiroInputError
@@ -222,9 +228,9 @@ def load_tool(tool: str | Path) -> ToolSpec:
             raise ToolDescriptionError(f"{urdf}: link {c} must be attached to a tool link by a fixed joint")
         contact_parent[c] = parent_of[c][0]
 
-    if "pose" not in raw:
+    if "pose" not in raw and require_pose:
         raise ToolDescriptionError(f"{sidecar}: missing [pose] (the tool's nominal pose in the hand-base frame)")
-    pt = raw["pose"]
+    pt = raw.get("pose", {"position": [0.0, 0.0, 0.0]})
     where = f"{sidecar}: [pose]"
     pos = _vec(pt, "position", 3, where)
     if "quaternion_wxyz" in pt:
