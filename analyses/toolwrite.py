@@ -70,7 +70,9 @@ def urdf_with_contacts(text: str, positions: dict[str, np.ndarray], note: str) -
     missing = set(positions) - found
     if missing:
         raise HiroInputError(f"the URDF has no fixed joint for {', '.join(sorted(missing))}")
-    root.insert(0, ET.Comment(f" {note} "))
+    comment = ET.Comment(f" {note} ")
+    comment.tail = "\n  "
+    root.insert(0, comment)
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
