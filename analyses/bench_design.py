@@ -56,7 +56,7 @@ def run(args) -> dict:
                                iterations=args.iterations)
                     key = (r.design["energy"], tuple(np.round(r.T.ravel(), 12)),
                            tuple(np.round(np.concatenate([v for _, v in sorted(r.positions.items())]), 12)))
-                    out[f"max_force_before_N"] = r.baseline["max_fingertip_force"]
+                    out["max_force_before_N"] = r.baseline["max_fingertip_force"]
                     out[f"max_force_after_N_{n}w"] = r.design["max_fingertip_force"]
                     evals = r.search["evaluations"]
                 else:

@@ -92,8 +92,8 @@ def open_client(scheduler: str | None = None, workers: int | None = None, *, pro
             client.close()
         return
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None, worker_dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
+                           worker_dashboard_address=None, silence_logs=logging.ERROR)
     client = Client(cluster)
     try:
         yield client

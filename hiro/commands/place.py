@@ -15,7 +15,6 @@ Exit codes: 0 a pose was found where a set holds the tool over the whole region;
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 
 def add_cluster_arguments(p) -> None:
