@@ -19,7 +19,9 @@ draws, :func:`hiro.analyses.region.sample_region`), with **full reachability** (
 The search is :func:`hiro.analyses.search.differential_evolution` (seeded, its population
 evaluated on Dask). The initial population holds the start pose (when there is one) and the
 Kabsch fits (:func:`hiro.kinematics.kabsch`) of the spheres onto the fingers' mid-range seats
-for every finger set, best fit per set. **Check:** the best members of the final population,
+for every finger set, best fit per set (a quarter of the population), and, with a start pose,
+a local cloud around it (σ = 5 mm, 10°) for the rest of the first half; the other half is a
+Latin hypercube over the bounds. **Check:** the best members of the final population,
 the start pose and the best pose found per finger set are re-evaluated over ``check_poses``
 poses (the region of ``hiro connect --poses check_poses --seed seed``, of which the search's
 poses are the first ``poses``); the chosen pose is the best by that check that reaches every
@@ -234,8 +236,15 @@ def place(tool, *, client, fingers: list[str] | None = None, variant: str = "E",
         raise HiroInputError(f"--span-mm must be > 0, got {span_mm}")
     rs = math.radians(rot_span_deg)
     bounds = np.array([[-span, span]] * 3 + [[-rs, rs]] * 3)
-    members = ([np.zeros(6)] if spec.has_pose else []) + [x_of(T, p0, R0) for _, T in seeds]
-    members = members[: max(1, popsize // 2)]
+    kab = [x_of(T, p0, R0) for _, T in seeds]
+    if spec.has_pose:
+        # the start, a local cloud around it (σ 5 mm, 10°) and the Kabsch fits share half the population
+        rng = np.random.default_rng(seed)
+        n_local = max(0, popsize // 2 - 1 - min(len(kab), popsize // 4))
+        cloud = [np.concatenate([rng.normal(0, 0.005, 3), rng.normal(0, math.radians(10), 3)]) for _ in range(n_local)]
+        members = [np.zeros(6)] + cloud + kab[: popsize // 4]
+    else:
+        members = kab[: max(1, popsize // 2)]
     common = dict(spec=spec, pool=fingers, variant=variant, seed=seed, p0=p0, R0=R0)
     obj = PlaceObjective(poses=poses, min_size=n_min, max_size=min(5, nc), **common)
     out = differential_evolution(obj, bounds, client=client, seed=seed, popsize=popsize, maxiter=iterations,
