@@ -39,7 +39,9 @@ gives f_C with D_toolᵀ f_C = F_w (eq. 13); the energy is
 
     max_w max_i ‖f_Ci(w)‖  [N]        (+100 + 10 ‖residual‖ when some wrench is infeasible)
 
-the largest fingertip force needed to display the wrench set. The search, its check over
+the largest fingertip force needed to display the wrench set. The baseline is the tool as
+given (sidecar pose, URDF spheres), evaluated the same way; the search starts from the start
+pose with each sphere at its current place (projected onto its region). The search, its check over
 ``check_poses`` region poses and the never-worse-than-the-start rule are those of ``hiro place``.
 """
 
@@ -319,6 +321,7 @@ class DesignObjective(Objective):
     poses: int
     seed: int
     variant: str = "E"
+    baseline: bool = False  # evaluate the tool as given (sidecar pose, URDF spheres), whatever x
     key: str = field(default_factory=lambda: uuid.uuid4().hex)
 
     def build(self):
@@ -327,6 +330,8 @@ class DesignObjective(Objective):
 
     def split(self, x):
         """pose T, contact positions (parent frames) from the variables."""
+        if self.baseline:
+            return pose_of(np.zeros(6), self.p0, self.R0), dict(self.current)
         T = pose_of(x[:6], self.p0, self.R0)
         pos, k = {}, 6
         for pl in self.placements:
@@ -420,7 +425,7 @@ def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | 
     t0 = time.perf_counter()
     P = load_params()
     spec = tool if isinstance(tool, ToolSpec) else load_tool(tool)
-    ev = Evaluator(spec)
+    ev = Evaluator(spec, fingers=fingers)
     current = {c: ev.nominal_contacts[c].copy() for c in spec.contacts}
     placements = load_spec(spec_file, spec.contacts, current)
     wrenches = load_wrenches(wrenches_file) if wrenches_file else default_wrenches()
@@ -459,22 +464,24 @@ def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | 
     checked = PopulationMap(client, chk).evaluate(xs)
     ok = [i for i in range(len(xs)) if checked[i][1]["verdict"] == "ok"]
     pick = min(ok or [0], key=lambda i: (checked[i][0], i))
-    T_b = pose_of(x_start, p0, R0)
+    # the baseline: the tool as given (its spheres may lie outside the admissible regions)
+    base_chk = PopulationMap(client, DesignCheck(poses=check_poses, baseline=True, **common)).evaluate([x_start])[0]
+    T_b = pose_of(np.zeros(6), p0, R0)
     T_d, pos_d = obj.split(xs[pick])
     design_conn = None
     if connect_check:
         ev.set_contacts(pos_d)
         design_conn = ev.evaluate(sample_region(spec, check_poses, seed, pose=T_d), min_reach=1.0)
         ev.set_contacts(None)
-    baseline = _summary(T_b, checked[0][1], checked[0][0], base_conn)
+    baseline = _summary(T_b, base_chk[1], base_chk[0], base_conn)
     designed = _summary(T_d, checked[pick][1], checked[pick][0], design_conn)
     contacts = {c: {"before": [round(float(v), 7) for v in current[c]],
                     "after": [round(float(v), 7) for v in pos_d.get(c, current[c])],
                     "moved_mm": round(float(np.linalg.norm(pos_d.get(c, current[c]) - current[c]) * 1000), 3),
                     "parent": spec.contact_parent[c]} for c in spec.contacts}
     search = {"seed": seed, "poses": poses, "check_poses": check_poses, "popsize": popsize,
-              "iterations": iterations, "generations": out.generations, "evaluations": out.evaluations + len(xs),
-              "span_mm": span_mm, "rot_span_deg": rot_span_deg, "picked": "baseline" if pick == 0 else "search",
+              "iterations": iterations, "generations": out.generations, "evaluations": out.evaluations + len(xs) + 1,
+              "span_mm": span_mm, "rot_span_deg": rot_span_deg, "picked": "start" if pick == 0 else "search",
               "workers": len(client.scheduler_info().get("workers", {})), "seconds": time.perf_counter() - t0,
               "limits": {"max_force_N": float(value(P, "finger.max_fingertip_force")),
                          "pull_off_N": float(value(P, "magnet.pull_off_force"))}}

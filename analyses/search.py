@@ -93,7 +93,8 @@ def open_client(scheduler: str | None = None, workers: int | None = None, *, pro
         return
     n = workers or os.cpu_count() or 1
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=processes, dashboard_address=None,
-                           worker_dashboard_address=None, silence_logs=logging.ERROR)
+                           worker_dashboard_address=None, silence_logs=logging.ERROR,
+                           scheduler_kwargs={"dashboard_address": ":0"})  # no fixed port 8787
     client = Client(cluster)
     try:
         yield client
