@@ -15,7 +15,7 @@ from typing import Any
 
 from hiro.errors import HiroInputError
 
-SOURCES = ("seed", "abs-HIRO3", "derived", "recollection", "assumed", "fitted", "published")
+SOURCES = ("seed", "abs-HIRO3", "derived", "reconstructed", "recollection", "assumed", "fitted", "published")
 
 
 @dataclass(frozen=True)
