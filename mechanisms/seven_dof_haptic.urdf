@@ -12,7 +12,7 @@
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry><material name="grey"/></visual>
   </link>
   <joint name="ui_base_fix" type="fixed">
-    <origin xyz="-0.1778 0.2286 0" rpy="0 0 -1.57079632679"/>
+    <origin xyz="-0.1778 0.2286 0" rpy="0 0 1.57079632679"/>
     <parent link="base"/><child link="ui_base"/>
   </joint>
   <joint name="ui_yaw" type="revolute">
@@ -71,7 +71,7 @@
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.015"/></geometry><material name="grey"/></visual>
   </link>
   <joint name="sp_base_fix" type="fixed">
-    <origin xyz="-0.450357355541 -0.023513 0.17137126233" rpy="1.57079632679 0 1.57079632679"/>
+    <origin xyz="-0.128242644459 0.142447 0.17137126233" rpy="1.57079632679 0 1.57079632679"/>
     <parent link="base"/><child link="sp_base"/>
   </joint>
   <joint name="sp_x" type="prismatic">
