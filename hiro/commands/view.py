@@ -11,7 +11,9 @@
   frames per second, forces included (the model comes from the sidecar or ``--model``).
 
 Prints the URL and serves until Ctrl-C; ``--html FILE`` writes one self-contained offline HTML
-page instead (meshcat's static export). TOOL is a built-in name or a tool URDF path.
+page instead (meshcat's static export). TOOL is a built-in name or a tool URDF path; a mechanism
+of ``hiro mechanism`` (``seven-dof-haptic``, ``two-dof-haptic``, ``urological-5dof`` or a URDF
+whose sidecar has ``[mechanism]``) is shown alone at its nominal configuration.
 """
 
 from __future__ import annotations
@@ -82,10 +84,43 @@ def view_log(args: argparse.Namespace) -> int:
     return 0
 
 
+def is_mechanism(target: str) -> bool:
+    """A built-in mechanism name (``hiro mechanism``) or a URDF whose sidecar has ``[mechanism]``."""
+    from hiro.mechanism import BUILTIN
+
+    if target in BUILTIN:
+        return True
+    side = Path(target).with_suffix(".toml")
+    if Path(target).suffix.lower() not in (".urdf", ".toml") or not side.is_file():
+        return False
+    text = side.read_text(encoding="utf-8", errors="replace")
+    return text.startswith("[mechanism]") or "\n[mechanism]" in text
+
+
+def view_mechanism(args: argparse.Namespace) -> int:
+    """A mechanism of ``hiro mechanism`` at its nominal configuration, loops closed: every visual of
+    its DART skeleton (the scene is read from the DART world, as for the tools)."""
+    from hiro.mechanism import build
+    from hiro.viewer import Scene
+    from hiro.viewer.publish import publish
+
+    mech = build(args.target)
+    print(f"{mech.spec.name}: {len(mech.dofs)} DOFs, {len(mech.spec.loops)} loop closure(s), "
+          f"loop error {float(abs(mech.loop_residual()).max(initial=0.0)) * 1e3:.3g} mm")
+    sys.stdout.flush()
+    scene = Scene(mech.world, root="mechanism")
+    result = publish(scene.draw, html=args.html, block=True, out=sys.stdout)
+    if args.html:
+        print(f"wrote {result}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     if args.html and Path(args.html).suffix.lower() not in (".html", ".htm"):
         raise HiroInputError(f"--html {args.html}: give a file name ending in .html")
-    return view_log(args) if is_log(args.target) else view_tool(args)
+    if is_log(args.target):
+        return view_log(args)
+    return view_mechanism(args) if is_mechanism(args.target) else view_tool(args)
 
 
 def register(sub) -> None:
