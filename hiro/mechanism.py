@@ -57,6 +57,7 @@ BUILTIN = {"seven-dof-haptic": "seven_dof_haptic", "two-dof-haptic": "two_dof_ha
            "urological-5dof": "urological_5dof"}
 LOOP_TYPES = {"ball": 3, "weld": 6}
 DEFAULT_ERP = 0.2
+CLOSE_STEP = 0.05  # rad or m: the largest step of an independent coordinate between closure solves
 
 
 class MechanismError(HiroInputError):
@@ -179,6 +180,9 @@ def load_mechanism(name: str | Path) -> MechanismSpec:
             raise MechanismError(f"{where}: body_a and body_b are the same link")
         loops.append(LoopSpec(kind, t["body_a"], t["body_b"], _vec3(t, "point_a", where, [0, 0, 0]),
                               _vec3(t, "point_b", where, [0, 0, 0])))
+    if len(actuated) < len(moving) and not loops:
+        raise MechanismError(f"{side}: [mechanism] independent lists {len(actuated)} of the {len(moving)} moving joints of "
+                             f"{urdf.name}, but no [[loops]] closes a loop to determine the others; add the loop closure(s)")
     nominal = {}
     for k, val in raw.get("nominal", {}).items():
         if k not in moving:
@@ -284,11 +288,26 @@ class Mechanism:
         Gauss-Newton on φ(q) = 0 (least squares in the dependent DOFs, from the current state).
         Returns the final ‖φ‖ [m]; the skeleton is left in the closed configuration."""
         q = self.q()
-        if q_act is not None:
-            q[self.act] = np.asarray(q_act, float)
-        self.set_q(q)
-        if not self.spec.loops:
-            return 0.0
+        if q_act is None or not self.spec.loops:
+            if q_act is not None:
+                q[self.act] = np.asarray(q_act, float)
+            self.set_q(q)
+            return self._newton(tol, max_iter) if self.spec.loops else 0.0
+        # continuation: large moves of the independent coordinates in steps of <= CLOSE_STEP, so the
+        # solver stays on the branch it starts on (e.g. the five-bar's parallelogram)
+        target = np.asarray(q_act, float)
+        start = q[self.act].copy()
+        n = max(1, int(np.ceil(np.abs(target - start).max() / CLOSE_STEP)))
+        err = 0.0
+        for s in np.linspace(0.0, 1.0, n + 1)[1:]:
+            q = self.q()
+            q[self.act] = start + s * (target - start)
+            self.set_q(q)
+            err = self._newton(tol if s == 1.0 else 1e-10, max_iter)
+        return err
+
+    def _newton(self, tol: float, max_iter: int) -> float:
+        q = self.q()
         r = self.loop_residual()
         for _ in range(max_iter):
             if np.linalg.norm(r) < tol:
