@@ -9,8 +9,8 @@ For a tool (URDF + sidecar) and its working region (:mod:`hiro.analyses.region`)
 2. **Every candidate set.** Every subset of 2..5 fingers (at most one finger per sphere) and every
    assignment finger → contact. Per set: the mobility counted from the DART model
    (:mod:`hiro.analyses.mobility`: N, m, Σl, M, D, F_tool), requirements (2) M ≥ F_tool and
-   (3) D ≥ M; the instantaneous ranks of D_tool and A = [J_CF, −D_tool]; PI = α W_A + β W_q
-   (:mod:`hiro.analyses.performance`) at every reachable pose.
+   (3) D ≥ M; the instantaneous ranks of D_tool and A = [J_CF, −D_tool]; PI = α W̄_A + β W_q
+   (:mod:`hiro.performance`, W̄_A = W_A^(1/d) normalised) at every reachable pose.
 3. **Verdict** in this order: requirement fails → unreachable at the nominal pose → reachable at
    fewer than ``min_reach`` of the poses → singular (an idle motion or a finger singularity at
    the nominal pose or anywhere in the region) → a joint on its limit at the nominal pose → ok.
@@ -27,10 +27,12 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg import block_diag
 
 from hiro.analyses.mobility import (RANK_TOL, MobilityCount, count_mobility, describe_idle, instantaneous,
                                     min_fingers_for)
-from hiro.analyses.performance import DEFAULT_VARIANT, VARIANTS, conditioning, scale_vector, w_a_all, w_q
+from hiro.performance import (DEFAULT_VARIANT, VARIANTS, conditioning, normalise_w_a, performance_index, scale_vector,
+                              w_a_all, w_a_dimension, w_q)
 from hiro.analyses.region import sample_region
 from hiro.assembly import load_robot
 from hiro.errors import HiroInputError
@@ -67,10 +69,11 @@ class SetResult:
     kind: str                  # ok | requirement | unreachable | singular | joint_limit
     joint_angles_deg: dict[str, list[float]] = field(default_factory=dict)
     idle_motion: str = ""
+    miss_mm: float = float("nan")  # unreachable sets: how far [mm] the worst contact is outside its finger's reach
 
     def as_json(self) -> dict:
         d = asdict(self)
-        for k in ("pi", "pi_nominal", "pi_median", "cond", "sigma_min", "sigma_min_finger", "w_q"):
+        for k in ("pi", "pi_nominal", "pi_median", "cond", "sigma_min", "sigma_min_finger", "w_q", "miss_mm"):
             d[k] = _finite(d[k])
         d["w_a"] = {k: _finite(v) for k, v in d["w_a"].items()}
         return d
@@ -137,7 +140,9 @@ def analyse(tool: str | Path | ToolSpec, *, poses: int = 200, fingers: list[str]
         raise HiroInputError(f"--min-reach must be in [0, 1], got {min_reach}")
     P_ = params if params is not None else load_params()
     spec = tool if isinstance(tool, ToolSpec) else load_tool(tool)
-    pool = list(FINGERS) if not fingers else [check_finger(f) for f in fingers]
+    pool = list(FINGERS) if fingers is None else [check_finger(f) for f in fingers]
+    if not pool:
+        raise HiroInputError("--fingers: no finger given (leave out --fingers to use all five)")
     if len(set(pool)) != len(pool):
         raise HiroInputError("--fingers: a finger is named twice")
     L = float(value(P_, "finger.l1")) + float(value(P_, "finger.l2"))
@@ -233,14 +238,15 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
     rank_mob = inst.rank_mobility - len(inst.idle)
     nan = float("nan")
 
-    def result(verdict, kind, reason, pi=nan, pi_nom=nan, pi_med=nan, wa=None, wq0=nan, cond=None, worst=None, idle=""):
+    def result(verdict, kind, reason, pi=nan, pi_nom=nan, pi_med=nan, wa=None, wq0=nan, cond=None, worst=None, idle="",
+               miss=nan):
         c = cond or {}
         return SetResult(**base, rank=inst.rank_D_tool, rank_mobility=rank_mob, pi=pi, pi_nominal=pi_nom,
                          pi_median=pi_med, w_a=wa or {}, w_q=wq0,
                          sigma_min=float(c.get("sigma_min_D_tool", [nan])[0]),
                          sigma_min_finger=float(c.get("sigma_min_finger", [nan])[0]),
                          cond=float(c.get("cond", [nan])[0]), worst_pose=worst,
-                         verdict=verdict, reason=reason, kind=kind, idle_motion=idle)
+                         verdict=verdict, reason=reason, kind=kind, idle_motion=idle, miss_mm=miss)
 
     if not mob.requirement_2:
         return result("rejected", "requirement", f"requirement (2) fails: M = {mob.M} < F_tool = {mob.F_tool}")
@@ -258,13 +264,13 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
         i = int(np.argmax(table.dist[0, fi, ci]))
         return result("rejected", "unreachable",
                       f"unreachable: {cnames[i]} is {table.dist[0, fi[i], ci[i]] * 1000:.1f} mm outside the "
-                      f"{fnames[i]}'s reach at the nominal pose")
+                      f"{fnames[i]}'s reach at the nominal pose", miss=float(table.dist[0, fi[i], ci[i]] * 1000))
     idx = np.flatnonzero(reach_all)
     Dp = Dh[idx][:, ci].reshape(len(idx), 3 * n, -1)
     Jp = table.J[idx][:, fi, ci]
     wa = w_a_all(Dp, Jp)
     wq = table.wq[idx][:, fi, ci].sum(axis=1)
-    pi_all = alpha * wa[variant] + beta * wq
+    pi_all = performance_index(normalise_w_a(wa[variant], w_a_dimension(variant, Dp.shape[-1], n)), wq, alpha, beta)
     cond = conditioning(Dp, Jp)
     wa0 = {k: float(v[0]) for k, v in wa.items()}
     common = dict(pi_nom=float(pi_all[0]), wa=wa0, wq0=float(wq[0]), cond=cond)
@@ -275,7 +281,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
         return result("rejected", "unreachable",
                       f"unreachable over the working region: reachable at {frac:.0%} of {len(reach_all)} poses "
                       f"(worst: pose {p}, {cnames[i]} {table.dist[p, fi[i], ci[i]] * 1000:.1f} mm outside the "
-                      f"{fnames[i]}'s reach)", worst=p, **common)
+                      f"{fnames[i]}'s reach)", worst=p, miss=float(table.dist[p, fi[i], ci[i]] * 1000), **common)
     if inst.uncontrollable_fingers:
         f = inst.uncontrollable_fingers[0]
         s = np.linalg.svd(J_nom[fnames.index(f)], compute_uv=False)[-1]
@@ -301,11 +307,7 @@ def _evaluate(fs, cs, pool, contacts, mob, table, Dh, Cb, alpha, beta, variant, 
 
 
 def _blockdiag(blocks: np.ndarray) -> np.ndarray:
-    n = blocks.shape[0]
-    out = np.zeros((3 * n, 3 * n))
-    for i in range(n):
-        out[3 * i:3 * i + 3, 3 * i:3 * i + 3] = blocks[i]
-    return out
+    return block_diag(*blocks)
 
 
 def format_result(res: ConnectResult, *, all_sets: bool = False) -> str:
@@ -355,9 +357,17 @@ def _one_per_reason(rejected: list[SetResult]) -> list[SetResult]:
 
 
 def _why_none(res: ConnectResult) -> str:
+    """The counts of rejections by kind, then the nearest miss: the unreachable set whose worst
+    contact is closest to its finger's reach (else one example of the commonest other reason)."""
     kinds: dict[str, int] = {}
     for s in res.sets:
         kinds[s.kind] = kinds.get(s.kind, 0) + 1
     parts = [f"{v} {k.replace('_', ' ')}" for k, v in sorted(kinds.items())]
+    misses = [s for s in res.sets if math.isfinite(s.miss_mm)]
+    if misses:
+        near = min(misses, key=lambda s: s.miss_mm)
+        asg = ", ".join(f"{f} -> {c}" for f, c in near.assignment.items())
+        reason = near.reason.removeprefix("unreachable: ").removeprefix("unreachable over the working region: ")
+        return f"{', '.join(parts)}; nearest miss {near.miss_mm:.1f} mm: {','.join(near.fingers)} ({asg}): {reason}"
     sample = next((s.reason for s in res.sets if s.kind != "requirement"), res.sets[0].reason if res.sets else "")
     return f"{', '.join(parts)} (e.g. {sample})"
