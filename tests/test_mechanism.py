@@ -16,7 +16,7 @@ from hiro.analyses.mech_assumptions import VARIANTS, assumptions_table, variant_
 from hiro.analyses.mech_mobility import mobility
 from hiro.analyses.mech_singular import closed_map, singularities
 from hiro.analyses.mech_workspace import check_against_dart, chain_grid, converge, workspace
-from hiro.mechanism import ChainSpec, build, load_mechanism
+from hiro.mechanism import build, load_mechanism
 from hiro.mechanism_urdf import GENERATORS, mechanisms_dir
 from hiro.params import load_params, params_dir, value
 
@@ -287,3 +287,14 @@ def test_cli_json_and_report(hiro_cli, tmp_path):
     assert (tmp_path / "rep" / "workspace.png").read_bytes()[:4] == b"\x89PNG"
     again = hiro_cli("mechanism", "seven-dof-haptic", "workspace", "--voxel", "0.016", "--report", tmp_path / "rep")
     assert again.returncode == 2 and "--force" in again.stderr
+
+
+def test_view_resolves_mechanisms_and_draws_their_dart_bodies():
+    from hiro.commands.view import is_mechanism
+    from hiro.viewer import Scene
+
+    assert is_mechanism("seven-dof-haptic") and is_mechanism(str(DATA / "fourbar.urdf"))
+    assert not is_mechanism("knife") and not is_mechanism("run.csv")
+    m = build("urological-5dof")
+    names = {b.name for b in Scene(m.world).bodies}
+    assert {"link1", "link2", "link3", "link4", "endoscope"} <= names
