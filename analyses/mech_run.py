@@ -84,7 +84,8 @@ def run(name: str, analysis: str, *, voxel: float | None = None, convergence: bo
         out["convergence"] = {"voxel_m": [c.coarse.h, c.fine.h],
                               "figure": [c.coarse.volume if c.coarse.volume is not None else c.coarse.area,
                                          c.fine.volume if c.fine.volume is not None else c.fine.area],
-                              "relative_change": c.change, "tolerance": 0.02, "converged": c.converged}
+                              "relative_change": c.change, "tolerance": 0.02, "converged": c.converged,
+                              "sampling_change_denser_1_5x": c.sampling_change}
     else:
         w = workspace(m, h, progress=progress)
     out.update(w.as_dict())
@@ -126,6 +127,8 @@ def summary(res: dict) -> str:
             L.append(f"  convergence: {c['figure'][0]:.6g} at {c['voxel_m'][0] * 1000:.3g} mm, {c['figure'][1]:.6g} at "
                      f"{c['voxel_m'][1] * 1000:.3g} mm: change {c['relative_change'] * 100:.2f} % "
                      f"({'converged' if c['converged'] else 'NOT converged'}, tolerance 2 %)")
+            if c.get("sampling_change_denser_1_5x") is not None:
+                L.append(f"  sampling: joint grids 1.5x denser per joint change it by {c['sampling_change_denser_1_5x'] * 100:+.2f} %")
         L.append(f"  samples {res['samples']}; batched FK vs DART max {res['fk_vs_dart_max_m']:.2g} m")
         if res.get("published"):
             p = res["published"]

@@ -237,7 +237,7 @@ def workspace(mech: Mechanism, h: float, *, spacing: float = DEFAULT_SPACING, pr
     if check > 1e-9:
         raise RuntimeError(f"batched forward kinematics differs from DART by {check:.3g} m")
     samples = {g.chain.name: g.samples for g in grids}
-    if sum(samples.values()) > 2e9:
+    if sum(samples.values()) > 1e9:
         raise MechanismError(f"--voxel {h}: {sum(samples.values()):.3g} samples; give a larger voxel")
     grids.sort(key=lambda g: g.samples)
     lo, hi = bounding_box(grids[0])
@@ -252,6 +252,8 @@ def workspace(mech: Mechanism, h: float, *, spacing: float = DEFAULT_SPACING, pr
         raise MechanismError(f"{spec.sidecar}: [workspace] plane must be one of {', '.join(PLANES)}")
     origin = np.floor(lo / h) * h - h
     shape = tuple(int(x) for x in np.ceil((hi - origin) / h) + 2)
+    if float(np.prod(shape[:dims])) > 4e8:
+        raise MechanismError(f"--voxel {h}: {float(np.prod(shape[:dims])):.3g} voxels; give a larger voxel")
     lat = Lattice(origin, h, shape)
     if dims == 2:
         ax = PLANES[plane]
@@ -279,6 +281,17 @@ def workspace(mech: Mechanism, h: float, *, spacing: float = DEFAULT_SPACING, pr
 class Convergence:
     coarse: Workspace
     fine: Workspace
+    denser: Workspace | None = None    # same voxel, joint samples 1.5x denser per joint
+
+    @property
+    def sampling_change(self) -> float | None:
+        """Relative change of the figure with 1.5x denser joint grids at the same voxel (how far
+        the hit set is from saturated; it only grows with density)."""
+        if self.denser is None:
+            return None
+        a = self.coarse.volume if self.coarse.volume is not None else self.coarse.area
+        b = self.denser.volume if self.denser.volume is not None else self.denser.area
+        return (b - a) / max(abs(b), 1e-300)
 
     @property
     def change(self) -> float:
@@ -291,6 +304,8 @@ class Convergence:
         return self.change < CONVERGENCE_TOL
 
 
-def converge(mech: Mechanism, h: float, **kw) -> Convergence:
-    """The workspace at ``h`` and at ``h / 2``; converged when the figure changes by < 2 %."""
-    return Convergence(workspace(mech, h, **kw), workspace(mech, h / 2, **kw))
+def converge(mech: Mechanism, h: float, *, spacing: float = DEFAULT_SPACING, sampling: bool = True, **kw) -> Convergence:
+    """The workspace at ``h`` and at ``h / 2``; converged when the figure changes by < 2 %.
+    ``sampling``: also at ``h`` with joint grids 1.5x denser (:attr:`Convergence.sampling_change`)."""
+    return Convergence(workspace(mech, h, spacing=spacing, **kw), workspace(mech, h / 2, spacing=spacing, **kw),
+                       workspace(mech, h, spacing=spacing / 1.5, **kw) if sampling else None)

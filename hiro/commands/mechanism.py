@@ -33,6 +33,8 @@ def _run(args: argparse.Namespace) -> int:
             raise HiroInputError(f"--report {args.report}: the parent folder {Path(args.report).parent} does not exist")
     if args.voxel is not None and not args.voxel > 0:
         raise HiroInputError(f"--voxel {args.voxel}: must be > 0 m")
+    if args.samples is not None and not 1 <= args.samples <= 1000:
+        raise HiroInputError(f"--samples {args.samples}: give 1..1000 random configurations per singular set")
     res, w = run(args.name, args.analysis, voxel=args.voxel, convergence=not args.no_convergence,
                  assumptions=not args.no_assumptions, samples=args.samples, progress=Progress(f"{args.analysis}"))
     if args.report:
