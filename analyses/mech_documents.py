@@ -182,10 +182,11 @@ def statics_check(mech: Mechanism, n: int = 20, seed: int = 0) -> dict:
 
 # ---- seed 000 -------------------------------------------------------------------------------------
 
-def seven_dof_extras(mech: Mechanism) -> dict:
+def seven_dof_extras(mech: Mechanism, n_samples: int = 60) -> dict:
     """Eq. (12) (the spatial mechanism's Jacobian in its D-H base frame) from DART, and the
-    singular values of the user interface's dependent block (yaw, prismatic, pitch) at random
-    closed configurations."""
+    singular values of the user interface's dependent block A_dep (yaw, prismatic, pitch; the
+    closed chain is singular where it loses rank) at random closed configurations over Table 1's
+    ranges that keep every joint within its limits."""
     sp_base = np.asarray(mech.body("sp_base").getWorldTransform().rotation())
     idx = [mech.index[j] for j in ("sp_x", "sp_y", "sp_z")]
     Jw = mech.body_jacobian("sp_ujoint")[:, idx]          # [ω; v] world
@@ -193,16 +194,28 @@ def seven_dof_extras(mech: Mechanism) -> dict:
     published = np.asarray(value(_P(), "seven_dof_haptic.published_jacobian_spatial"), float)
     rng = np.random.default_rng(0)
     q0 = mech.q()
-    smin = []
-    for _ in range(20):
+    smin, worst_q = [], None
+    lo = np.array([mech.skel.getDof(int(i)).getPositionLowerLimit() for i in mech.act])
+    hi = np.array([mech.skel.getDof(int(i)).getPositionUpperLimit() for i in mech.act])
+    dlo = np.array([mech.skel.getDof(int(i)).getPositionLowerLimit() for i in mech.dep])
+    dhi = np.array([mech.skel.getDof(int(i)).getPositionUpperLimit() for i in mech.dep])
+    tried = 0
+    for _ in range(n_samples):
+        # independent coordinates anywhere in their Table 1 ranges; closed from the nominal
+        # configuration by continuation; kept when the user interface's joints end inside theirs
         mech.set_q(q0)
-        qa = q0[mech.act] + np.concatenate([rng.uniform(-0.04, 0.04, 3), rng.uniform(-0.4, 0.4, 1)])
+        qa = rng.uniform(lo, hi)
+        tried += 1
         if mech.close(qa) < 1e-9:
-            s = np.linalg.svd(mech.loop_jacobian()[:, mech.dep], compute_uv=False)
-            smin.append(float(s[-1] / s[0]))
+            qd = mech.q()[mech.dep]
+            if np.all(qd >= dlo - 1e-9) and np.all(qd <= dhi + 1e-9):
+                s = np.linalg.svd(mech.loop_jacobian()[:, mech.dep], compute_uv=False)
+                smin.append(float(s[-1] / s[0]))
+                if s[-1] / s[0] <= min(smin):
+                    worst_q = dict(zip(mech.dofs, np.round(mech.q(), 4).tolist()))
     mech.set_q(q0)
     mech.close()
     return {"eq12_from_dart": np.round(J_dh, 12).tolist(), "eq12_published": published.tolist(),
             "eq12_max_abs_error": float(np.abs(J_dh - published).max()),
             "ui_dependent_block_sigma_ratio_min_max": [min(smin), max(smin)] if smin else None,
-            "ui_dependent_block_samples": len(smin)}
+            "ui_dependent_block_samples": len(smin), "samples_tried": tried, "worst_configuration": worst_q}

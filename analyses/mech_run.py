@@ -143,8 +143,12 @@ def summary(res: dict) -> str:
         if "seven_dof" in res:
             s = res["seven_dof"]
             L.append(f"  eq. 12 (spatial Jacobian in its D-H base) from DART: max error {s['eq12_max_abs_error']:.2g}")
-            L.append(f"  user interface's dependent block (yaw, prismatic, pitch): sigma_min/sigma_max in "
-                     f"{s['ui_dependent_block_sigma_ratio_min_max']} over {s['ui_dependent_block_samples']} closed configurations")
+            r = s["ui_dependent_block_sigma_ratio_min_max"]
+            L.append(f"  closed chain: the user interface's dependent block A_dep (yaw, prismatic, pitch) has "
+                     f"sigma_min/sigma_max in [{r[0]:.3g}, {r[1]:.3g}] over {s['ui_dependent_block_samples']} closed "
+                     f"configurations within the joint limits ({s['samples_tried']} drawn): "
+                     + ("no singularity met" if r[0] > 1e-6 else f"a singular one at {s['worst_configuration']}") if r else
+                     "  closed chain: no closed configuration within the joint limits was drawn")
         else:
             L.append(f"  rows {res['rows']} (translations / {res['length_scale_m']} m); nominal singular values "
                      + ", ".join(f"{x:.4g}" for x in res["nominal_singular_values"]))
