@@ -29,6 +29,13 @@ def test_shipped_urdfs_are_generated_from_the_parameter_file():
         assert (mechanisms_dir() / f"{name}.urdf").read_text() == gen(), f"regenerate: python -m hiro.mechanism_urdf ({name})"
 
 
+def test_sidecar_loop_points_are_the_parameter_file_lengths():
+    spec = load_mechanism("urological-5dof")
+    (loop,) = spec.loops
+    assert np.allclose(loop.point_a, [value(P, "urological_5dof.l1"), 0, 0])
+    assert np.allclose(loop.point_b, [-value(P, "urological_5dof.l2"), 0, 0])
+
+
 def test_every_number_has_a_provenance_and_reconstructions_are_tagged():
     assert P["seven_dof_haptic.ui_base_rotation"].source == "reconstructed"
     assert P["seven_dof_haptic.sp_placement"].source == "reconstructed"
