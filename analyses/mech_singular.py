@@ -189,9 +189,7 @@ def singularities(mech: Mechanism, *, samples: int | None = None, seed: int = 0)
             _walk(mech, j, root, step=math.radians(0.5))
             J = closed_map(mech, srows, L)
             s = np.linalg.svd(J, compute_uv=False)
-            # σ_min/σ_max just off the set (at the exact root the pseudo-inverse of a singular A_dep
-            # may pick another branch); the value at the root itself
-            chk.sigma_ratio_at_found.append(float(s[-1] / s[0]))
+            chk.sigma_ratio_at_found.append(float(s[-1] / s[0]))   # σ_min/σ_max at the found root
             chk.found_deg.append(math.degrees(root))
             chk.predicted_deg.append(math.degrees(pred))
         rep.sets.append(chk)

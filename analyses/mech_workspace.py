@@ -178,16 +178,14 @@ def bounding_box(cg: ChainGrid) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def occupancy(cg: ChainGrid, lat: Lattice, dims: int = 3) -> np.ndarray:
-    """Boolean voxel (dims = 3) or pixel (dims = 2, projection on the lattice's first two axes)
-    occupancy of the chain's samples."""
-    occ = np.zeros(lat.shape[:dims], bool)
+def occupancy(cg: ChainGrid, lat: Lattice, axes=(0, 1, 2)) -> np.ndarray:
+    """Boolean occupancy of the chain's samples on ``lat``: voxels, or pixels of the projection
+    on two ``axes`` (then ``lat`` is the 2-D lattice of those axes)."""
+    occ = np.zeros(lat.shape, bool)
+    ax = list(axes)
     for P in _points_batches(cg):
-        k = lat.index(P if dims == 3 else P)
-        if dims == 3:
-            occ[k[:, 0], k[:, 1], k[:, 2]] = True
-        else:
-            occ[k[:, 0], k[:, 1]] = True
+        k = lat.index(P[:, ax])
+        occ[tuple(k[:, i] for i in range(len(ax)))] = True
     return occ
 
 
@@ -258,10 +256,7 @@ def workspace(mech: Mechanism, h: float, *, spacing: float = DEFAULT_SPACING, pr
     if dims == 2:
         ax = PLANES[plane]
         lat2 = Lattice(origin[list(ax)], h, tuple(shape[a] for a in ax))
-        occ = np.zeros(lat2.shape, bool)
-        for P in _points_batches(grids[0]):
-            k = lat2.index(P[:, list(ax)])
-            occ[k[:, 0], k[:, 1]] = True
+        occ = occupancy(grids[0], lat2, ax)
         area = weighted_count(occ) * h * h
         return Workspace(h, None, area, hi - lo, lo, hi, samples, check, occ, lat2, plane)
     occ = np.ones(shape, bool)
