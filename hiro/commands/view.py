@@ -137,7 +137,7 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     p = sub.add_parser("view", help="meshcat view of a tool held by HIRO III, or playback of a log",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("target", metavar="TOOL|LOG", help="built-in tool (knife, tweezers), tool .urdf, or log .csv")
+    p.add_argument("target", metavar="TOOL|LOG", help="built-in tool (knife, tweezers), tool .urdf, log .csv, or a mechanism of hiro mechanism")
     p.add_argument("--fingers", default="auto",
                    help="auto (default) or a comma list in contact order, e.g. thumb,index,middle")
     p.add_argument("--ellipsoid", action="store_true", help="draw the tool's manipulability ellipsoid")
