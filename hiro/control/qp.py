@@ -133,7 +133,10 @@ class _Daqp:
                 return None, False, f"daqp setup {flag}"
             self.ready = True
         else:
-            self.model.update(H=H, f=g, A=self.M, bupper=self.bu, blower=self.bl)
+            if self.M.shape[0]:
+                self.model.update(H=H, f=g, A=self.M, bupper=self.bu, blower=self.bl)
+            else:
+                self.model.update(H=H, f=g, bupper=self.bu, blower=self.bl)
         x, _, flag, _ = self.model.solve()
         if flag < 0:  # infeasible or failed: the next tick starts from a fresh set-up
             self.ready = False

@@ -1,0 +1,38 @@
+"""The arm QP (eqs. 26-27): stacks the objective pieces of :mod:`hiro.control.tasks` and the
+bounds of :mod:`hiro.control.limits` and calls the solver (:class:`hiro.control.qp.DenseQP`,
+set up once):
+
+    minimise   ½ vᵀ Γ v − ∇PIᵀ v              v = q̇_Ad (6,) [rad/s]
+    subject to lb ≤ v ≤ ub                     joint position (with margin) and velocity limits
+
+then q_Ad ← q_Ad + v Δt. The arm torque of eq. (26) is formed by the controller:
+τ_A = K4 (q_Ad − q_A) + K5 (q̇_Ad − q̇_A) + g_A(q) + Σ_i J_i,Aᵀ f_di (the reaction of the finger
+forces, J_i,A the seat's linear Jacobian over the arm: the same as J_Aᵀ col[Σ F_di, Σ (p_i − p_hb) × F_di]).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hiro.control.limits import velocity_bounds
+from hiro.control.qp import DenseQP
+from hiro.control.tasks import motion_cost, pi_task
+
+
+class ArmQP:
+    def __init__(self, gamma_matrix: np.ndarray, lower: np.ndarray, upper: np.ndarray, v_max: np.ndarray,
+                 dt: float, margin: float = np.radians(3.0), solver: str = "daqp"):
+        self.G = np.asarray(gamma_matrix, float)
+        self.lower, self.upper, self.v_max = lower, upper, np.asarray(v_max, float)
+        self.dt, self.margin = dt, margin
+        self.qp = DenseQP(6, 0, 0, solver)
+        self.last_ok = True
+
+    def solve(self, q_d: np.ndarray, grad_pi: np.ndarray) -> np.ndarray:
+        """v (6,) [rad/s] for this tick."""
+        H1, c1 = motion_cost(self.G)
+        H2, c2 = pi_task(grad_pi)
+        lb, ub = velocity_bounds(q_d, self.lower, self.upper, self.margin, self.v_max, self.dt)
+        sol = self.qp.solve(H1 + H2, c1 + c2, lb=lb, ub=ub)
+        self.last_ok = sol.ok
+        return np.clip(sol.x, lb, ub) if sol.ok else np.zeros(6)

@@ -1,0 +1,146 @@
+"""The controller's own model: a DART skeleton of HIRO III and one of the tool, nominal parameters.
+
+:class:`ControlModel` is built once from the URDFs (through :func:`hiro.assembly.assemble`, whose
+world is never stepped) and updated each tick from the readings only (:meth:`update`): joint
+angles → the tool pose by closed-chain forward kinematics (Kabsch for a rigid tool, Gauss-Newton
+on eqs. 17-18 with joints), then, in a fixed order into preallocated arrays, everything the tick
+needs:
+
+* ``R_wb`` (3×3), Σ_b in the world; ``D_tool`` (3n×(6+k)) in Σ_b (eqs. 12/23);
+* per held finger i: ``Jc[i]`` = D_Fi J_Fi (3×3, Σ_b), the seat's world linear Jacobian over the
+  finger's joints ``Jw[i]`` (3×3), its joint axes ``Zw[i]`` (3×3, world) and over the arm
+  ``JA[i]`` (3×6, world);
+* ``g`` (21,) the robot's gravity torques [N·m] (DART ``getGravityForces``: M q̈ + c + g = τ);
+* ``Q_grav`` (6+k,) the tool's gravity as a generalised force on v_tool = [ᵇṗ, ᵇω, θ̇]: Sᵀ(−g_tool);
+* ``v_tool`` (6+k,) from the finger velocities, v_tool = D_tool⁺ J_CF q̇_F (closure, eq. 12);
+* the sensor-to-Σ_b rotations and seat weights that turn readings into fingertip forces;
+* ``pull_dirs`` (n×3, Σ_b): −x of each seat, the direction along which a force on the ball pulls
+  it out of the magnet's cup (the cup opens along the distal link, +x of ``<finger>_seat``).
+"""
+
+from __future__ import annotations
+
+import dartpy as dart
+import numpy as np
+
+from hiro.assembly import assemble
+from hiro.kinematics import tool_forward_kinematics
+from hiro.params import load_params, value
+from hiro.robot import ARM_JOINTS, FINGERS
+
+WORLD = dart.dynamics.Frame.World()
+
+
+class ControlModel:
+    """The model skeletons and the per-tick reads (module docstring)."""
+
+    def __init__(self, tool="knife", fingers=None, params: dict | None = None):
+        self.params = P = params if params is not None else load_params()
+        self.asm = assemble(tool, fingers, lock_unused=False, params=P)
+        self.robot, self.hand, self.tool = self.asm.robot, self.asm.hand, self.asm.tool
+        self.spec = self.asm.tool_spec
+        self.pairs = self.asm.pairs
+        self.fingers = [f for f, _ in self.pairs]
+        self.contacts = [c for _, c in self.pairs]
+        self.n = len(self.fingers)
+        self.n_tool = self.tool.n
+        self.k = self.tool.k
+        sk = self.robot
+        self.ndof = sk.getNumDofs()
+        self.names = [sk.getDof(i).getName() for i in range(self.ndof)]
+        self.arm = np.array([sk.getDof(j).getIndexInSkeleton() for j in ARM_JOINTS])
+        self.fdofs = [self.hand.dofs[f] for f in self.fingers]
+        self.free = [f for f in FINGERS if f not in self.fingers]
+        self.lower = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(self.ndof)])
+        self.upper = np.array([sk.getDof(i).getPositionUpperLimit() for i in range(self.ndof)])
+        self.effort = np.array([sk.getDof(i).getForceUpperLimit() for i in range(self.ndof)])
+        self.vel_limit = np.array([sk.getDof(i).getVelocityUpperLimit() for i in range(self.ndof)])
+        self.inertia0 = np.diag(sk.getMassMatrix()).copy()
+        self.q0 = sk.getPositions().copy()
+        self.L = float(value(P, "finger.l1")) + float(value(P, "finger.l2"))
+        self.seat_mass = {f: self.hand.seat[f].getMass() for f in FINGERS}
+        self.gw = np.array([0.0, 0.0, -9.81])
+        self.finger_index = {f: i for i, f in enumerate(FINGERS)}
+        # preallocated per-tick quantities
+        n = self.n
+        self.Jc = np.zeros((n, 3, 3))
+        self.Jw = np.zeros((n, 3, 3))
+        self.Zw = np.zeros((n, 3, 3))
+        self.JA = np.zeros((n, 3, 6))
+        self.pull_dirs = np.zeros((n, 3))
+        self.seat_w = np.zeros((n, 3))
+        self.R_ws = np.zeros((len(FINGERS), 3, 3))
+        self.D_tool = np.zeros((3 * n, self.n_tool))
+        self.Q_grav = np.zeros(self.n_tool)
+        self.v_tool = np.zeros(self.n_tool)
+        self.g = np.zeros(self.ndof)
+        self.R_wb = np.eye(3)
+        self.p_wb = np.zeros(3)
+        self.fk_residual = 0.0
+
+    # -- per tick
+    def update(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Set the model to the measured joint state and read everything the tick needs."""
+        sk, hand, tool = self.robot, self.hand, self.tool
+        sk.setPositions(q)
+        sk.setVelocities(dq)
+        hand.refresh_base()
+        self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
+        fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
+        self.fk_residual = fk.residual
+        S = tool._S()
+        for i, (f, c) in enumerate(self.pairs):
+            seat = hand.seat[f]
+            J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
+            idx = self.fdofs[i]
+            self.Jw[i] = J[3:, idx]
+            self.Zw[i] = J[:3, idx]
+            self.JA[i] = J[3:, self.arm]
+            self.Jc[i] = self.R_wb.T @ self.Jw[i]
+            T = seat.getWorldTransform()
+            Rs = T.rotation()
+            self.seat_w[i] = T.translation()
+            self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
+            self.D_tool[3 * i:3 * i + 3] = self.R_wb.T @ sk_lin(tool.skel, tool.bodies[c]) @ S
+        for j, f in enumerate(FINGERS):
+            self.R_ws[j] = hand.sensor[f].getWorldTransform().rotation()
+        self.g[:] = sk.getGravityForces()
+        self.Q_grav[:] = -(S.T @ np.asarray(tool.skel.getGravityForces()))
+        qd_F = np.concatenate([dq[idx] for idx in self.fdofs])
+        Jcf_qd = np.concatenate([self.Jc[i] @ qd_F[3 * i:3 * i + 3] for i in range(self.n)])
+        self.v_tool[:] = np.linalg.lstsq(self.D_tool, Jcf_qd, rcond=None)[0]
+        self._S = S
+
+    def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:
+        """Fingertip forces in Σ_b (5×3) from the sensor readings (5×3, sensor frames): rotated,
+        and the seat's weight that the sensor carries removed."""
+        out = np.empty((len(FINGERS), 3))
+        for j, f in enumerate(FINGERS):
+            fw = self.R_ws[j] @ readings[j] + self.seat_mass[f] * self.gw
+            out[j] = self.R_wb.T @ fw
+        return out
+
+    # -- points of the tool (for the virtual environment)
+    def point_world(self, link: str, offset) -> np.ndarray:
+        body = self.tool.skel.getBodyNode(link)
+        T = body.getWorldTransform()
+        return T.rotation() @ np.asarray(offset, float) + T.translation()
+
+    def point_map(self, link: str, offset) -> np.ndarray:
+        """D_p (3×(6+k), world rows): ᵂṗ = D_p v_tool for a point of a tool link."""
+        body = self.tool.skel.getBodyNode(link)
+        return self.tool.skel.getLinearJacobian(body, np.asarray(offset, float), WORLD) @ self._S
+
+    def point_velocity(self, link: str, offset) -> np.ndarray:
+        return self.point_map(link, offset) @ self.v_tool
+
+    def generalized_force(self, link: str, offset, F_world) -> np.ndarray:
+        """The generalised force (6+k,) on v_tool of a world force [N] acting at a tool point."""
+        return self.point_map(link, offset).T @ np.asarray(F_world, float)
+
+    def tool_pose_world(self) -> np.ndarray:
+        return self.tool.root.getWorldTransform().matrix().copy()
+
+
+def sk_lin(skel, body) -> np.ndarray:
+    return skel.getLinearJacobian(body, WORLD)
