@@ -86,6 +86,10 @@ def w_q_gradient(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: flo
     return gamma * (np.exp(-gamma * (q - lower)) - np.exp(gamma * (q - upper)))
 
 
+_LO = np.array([[min(j, k) for k in range(3)] for j in range(3)])
+_HI = np.array([[max(j, k) for k in range(3)] for j in range(3)])
+
+
 def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
     """∂ log|det J|/∂q_j for the translational Jacobian J (3×3) of a point on a serial chain of
     three revolute joints, given J (3×3, columns ẑ_k × (p − o_k)) and the angular Jacobian J_ang
@@ -93,16 +97,18 @@ def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
 
     For a serial chain ∂J_k/∂q_j = ẑ_min(j,k) × J_max(j,k) (the column of the later joint
     rotates about the earlier axis), and ∂ log|det J| = tr(J⁻¹ ∂J). Returns (3,) [1/rad].
+    Batched: J_lin, J_ang of shape (..., 3, 3) give (..., 3).
     """
-    Jinv = np.linalg.inv(J_lin)
-    g = np.empty(3)
-    for j in range(3):
-        dJ = np.empty((3, 3))
-        for k in range(3):
-            lo, hi = (j, k) if j <= k else (k, j)
-            dJ[:, k] = np.cross(J_ang[:, lo], J_lin[:, hi])
-        g[j] = np.sum(Jinv.T * dJ)  # tr(J⁻¹ dJ)
-    return g
+    J = np.asarray(J_lin, float)
+    Z = np.asarray(J_ang, float)
+    Jinv = np.linalg.inv(J)
+    a = np.swapaxes(Z, -1, -2)[..., _LO, :]      # (..., j, k, 3): ẑ_min(j,k)
+    b = np.swapaxes(J, -1, -2)[..., _HI, :]      # (..., j, k, 3): J_max(j,k)
+    dJ = np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                   a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                   a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)   # (..., j, k, m) = ∂J[m,k]/∂q_j
+    # tr(J⁻¹ ∂J_j) = Σ_k Σ_m Jinv[k, m] ∂J[m, k]
+    return np.einsum("...km,...jkm->...j", Jinv, dJ)
 
 
 def w_q(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: float) -> np.ndarray:

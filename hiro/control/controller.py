@@ -144,8 +144,7 @@ class Controller:
         m, cfg, rec = self.m, self.cfg, self.rec
         t0 = time.perf_counter_ns()
         m.update(r.q, r.dq)
-        f_all = m.sensor_forces_base(r.forces)
-        f_meas = f_all[self._sidx]
+        f_meas = m.sensor_forces_base(r.forces)
         t1 = time.perf_counter_ns()
         # 2. the force to display
         F_env = self.scene.generalized_force(m, r.t) if self.scene is not None else np.zeros(m.n_tool)
@@ -168,7 +167,7 @@ class Controller:
         # damp the contacts' motion in the world, not the fingers' motion relative to a moving hand:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm]
-        dqF = dqF + np.stack([np.linalg.solve(m.Jw[i], m.JA[i] @ dqA) for i in range(m.n)])
+        dqF = dqF + np.linalg.solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
         gF = m.g[self.held_idx].reshape(m.n, 3)
         tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, act)
         tau = np.zeros(m.ndof)

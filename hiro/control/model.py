@@ -24,7 +24,7 @@ import dartpy as dart
 import numpy as np
 
 from hiro.assembly import assemble
-from hiro.kinematics import tool_forward_kinematics
+from hiro.kinematics import kabsch, tool_forward_kinematics
 from hiro.params import load_params, value
 from hiro.robot import ARM_JOINTS, FINGERS
 
@@ -51,10 +51,12 @@ class ControlModel:
         self.arm = np.array([sk.getDof(j).getIndexInSkeleton() for j in ARM_JOINTS])
         self.fdofs = [self.hand.dofs[f] for f in self.fingers]
         self.free = [f for f in FINGERS if f not in self.fingers]
+        self.fidx = np.array(self.fdofs)                       # (n, 3) dof indices of the held fingers
         self.lower = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(self.ndof)])
         self.upper = np.array([sk.getDof(i).getPositionUpperLimit() for i in range(self.ndof)])
         self.effort = np.array([sk.getDof(i).getForceUpperLimit() for i in range(self.ndof)])
         self.vel_limit = np.array([sk.getDof(i).getVelocityUpperLimit() for i in range(self.ndof)])
+        self.flo, self.fhi = self.lower[self.fidx], self.upper[self.fidx]
         self.inertia0 = np.diag(sk.getMassMatrix()).copy()
         self.q0 = sk.getPositions().copy()
         self.L = float(value(P, "finger.l1")) + float(value(P, "finger.l2"))
@@ -69,7 +71,6 @@ class ControlModel:
         self.JA = np.zeros((n, 3, 6))
         self.pull_dirs = np.zeros((n, 3))
         self.seat_w = np.zeros((n, 3))
-        self.R_ws = np.zeros((len(FINGERS), 3, 3))
         self.D_tool = np.zeros((3 * n, self.n_tool))
         self.Q_grav = np.zeros(self.n_tool)
         self.v_tool = np.zeros(self.n_tool)
@@ -77,6 +78,17 @@ class ControlModel:
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
         self.fk_residual = 0.0
+        # rigid tool: the sphere centres in the tool frame, for a closed-form (Kabsch) registration
+        self.rigid = self.k == 0
+        self.P_tool = np.array([tool_c for tool_c in (self.tool.contact_in_tool(c) for c in self.contacts)])
+        self.seat_bodies = [self.hand.seat[f] for f in self.fingers]
+        self.contact_bodies = [self.tool.bodies[c] for c in self.contacts]
+        R_ss = [self.hand.sensor[f].getWorldTransform().rotation().T @ self.hand.seat[f].getWorldTransform().rotation()
+                for f in self.fingers]
+        self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
+        self.R_ws_held = np.zeros((self.n, 3, 3))
+        self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
+        self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
 
     # -- per tick
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
@@ -86,39 +98,41 @@ class ControlModel:
         sk.setVelocities(dq)
         hand.refresh_base()
         self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
-        fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
-        self.fk_residual = fk.residual
-        S = tool._S()
-        for i, (f, c) in enumerate(self.pairs):
-            seat = hand.seat[f]
+        for i, seat in enumerate(self.seat_bodies):
+            T = seat.getWorldTransform()
+            Rs = T.rotation()
+            self.seat_w[i] = T.translation()
+            self.R_ws_held[i] = Rs @ self.R_sensor_seat[i].T
+            self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
             J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
             idx = self.fdofs[i]
             self.Jw[i] = J[3:, idx]
             self.Zw[i] = J[:3, idx]
             self.JA[i] = J[3:, self.arm]
-            self.Jc[i] = self.R_wb.T @ self.Jw[i]
-            T = seat.getWorldTransform()
-            Rs = T.rotation()
-            self.seat_w[i] = T.translation()
-            self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
-            self.D_tool[3 * i:3 * i + 3] = self.R_wb.T @ sk_lin(tool.skel, tool.bodies[c]) @ S
-        for j, f in enumerate(FINGERS):
-            self.R_ws[j] = hand.sensor[f].getWorldTransform().rotation()
+        self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
+        if self.rigid and self.n >= 3:
+            T_wt = kabsch(self.P_tool, self.seat_w)
+            tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
+            self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
+        else:
+            fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
+            self.fk_residual = fk.residual
+        S = tool._S()
+        RT = self.R_wb.T
+        for i, body in enumerate(self.contact_bodies):
+            self.D_tool[3 * i:3 * i + 3] = RT @ tool.skel.getLinearJacobian(body, WORLD) @ S
         self.g[:] = sk.getGravityForces()
         self.Q_grav[:] = -(S.T @ np.asarray(tool.skel.getGravityForces()))
-        qd_F = np.concatenate([dq[idx] for idx in self.fdofs])
-        Jcf_qd = np.concatenate([self.Jc[i] @ qd_F[3 * i:3 * i + 3] for i in range(self.n)])
-        self.v_tool[:] = np.linalg.lstsq(self.D_tool, Jcf_qd, rcond=None)[0]
+        Jcf_qd = np.einsum("nij,nj->ni", self.Jc, dq[self.fidx]).ravel()
+        D = self.D_tool
+        self.v_tool[:] = np.linalg.solve(D.T @ D, D.T @ Jcf_qd)
         self._S = S
 
     def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:
-        """Fingertip forces in Σ_b (5×3) from the sensor readings (5×3, sensor frames): rotated,
-        and the seat's weight that the sensor carries removed."""
-        out = np.empty((len(FINGERS), 3))
-        for j, f in enumerate(FINGERS):
-            fw = self.R_ws[j] @ readings[j] + self.seat_mass[f] * self.gw
-            out[j] = self.R_wb.T @ fw
-        return out
+        """Fingertip forces of the held fingers in Σ_b (n×3) from the sensor readings (5×3, sensor
+        frames, FINGERS order): rotated, and the seat's weight that the sensor carries removed."""
+        fw = np.einsum("nij,nj->ni", self.R_ws_held, readings[self.sensor_rows]) + self.seat_m[:, None] * self.gw
+        return fw @ self.R_wb
 
     # -- points of the tool (for the virtual environment)
     def point_world(self, link: str, offset) -> np.ndarray:

@@ -44,19 +44,13 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     Dh = model.D_tool * s
     grasp = float(np.prod(np.linalg.svd(Dh, compute_uv=False)))
     q = model.robot.getPositions()
-    detJ = 1.0
-    glog = np.zeros(6)
-    gwq = np.zeros(6)
-    wq = 0.0
-    for i in range(n):
-        J, Z, JA = model.Jw[i], model.Zw[i], model.JA[i]
-        detJ *= abs(np.linalg.det(J / model.L))
-        dqdA = -np.linalg.solve(J, JA)                   # (3, 6)
-        glog += log_abs_det_gradient(J, Z) @ dqdA
-        idx = model.fdofs[i]
-        lo, hi = model.lower[idx], model.upper[idx]
-        wq += float(w_q(q[idx], lo, hi, gamma))
-        gwq += w_q_gradient(q[idx], lo, hi, gamma) @ dqdA
+    J, Z, JA = model.Jw, model.Zw, model.JA
+    detJ = float(np.prod(np.abs(np.linalg.det(J / model.L))))
+    dqdA = -np.linalg.solve(J, JA)                                   # (n, 3, 6)
+    glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
+    qF = q[model.fidx]
+    wq = float(np.sum(w_q(qF, model.flo, model.fhi, gamma)))
+    gwq = np.einsum("nj,njk->k", w_q_gradient(qF, model.flo, model.fhi, gamma), dqdA)
     d = model.n_tool + 3 * n
     wab = float(normalise_w_a(grasp * detJ, d))
     g_wa = wab / d * glog

@@ -26,7 +26,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 @dataclass(frozen=True)
@@ -68,7 +67,7 @@ class Operator:
         F_a = P.K_arm * (r.p - self.x_h) + P.B_arm * (r.v - self.v_h)
         self.v_h = self.v_h + dt * (F_a - F_g) / P.mass
         self.x_h = self.x_h + dt * self.v_h
-        rot = Rotation.from_matrix(r.R @ np.asarray(R_t).T).as_rotvec()
+        rot = rotvec(r.R @ np.asarray(R_t).T)
         M_g = P.K_rot * rot - P.B_rot * np.asarray(w_t)
         tau = P.K_pinch * (r.theta - theta) + P.B_pinch * (r.dtheta - dtheta)
         self.F_grip, self.M_grip, self.tau_pinch = F_g, M_g, np.atleast_1d(tau)
@@ -82,3 +81,13 @@ class Operator:
     @property
     def felt_pinch(self) -> np.ndarray:
         return -self.tau_pinch
+
+
+def rotvec(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (axis × angle) of a rotation matrix (log map), for angles below π."""
+    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    th = np.arccos(c)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-6:
+        return 0.5 * w
+    return th / (2.0 * np.sin(th)) * w
