@@ -19,7 +19,7 @@ Each tick (:meth:`Controller.tick`, readings in, :class:`hiro.interface.Command`
 7. **friction compensation** (optional, :class:`~hiro.control.friction.FrictionCompensation`).
 
 A lost ball is detected from the readings alone: a held finger that reads less than
-``contact_loss_force`` while commanding more than 0.3 N for 30 ticks; its contact is dropped
+``contact_loss_force`` while commanding more than 0.1 N for 30 ticks, none of its joints at a limit; its contact is dropped
 from the distribution (a distribution over the remaining contacts is set up) and the finger
 holds its posture. The tick never touches the plant.
 """
@@ -202,7 +202,7 @@ class Controller:
         if self.friction is not None:
             tau += self.friction.torque(q, dq, m.ndof) * (mode == TORQUE)
         # contact loss, from the readings only
-        self._check_loss(r.t, f_meas, f_d)
+        self._check_loss(r.t, f_meas, f_d, held[m.fidx].any(axis=1))
         t5 = time.perf_counter_ns()
         rec.F_env, rec.F_d, rec.f_d, rec.f_meas = F_env, F_d, f_d, f_meas
         rec.feasible = True if res is None else res.feasible
@@ -211,10 +211,10 @@ class Controller:
         rec.split_ns = {"model": t1 - t0, "distribution": t2 - t1, "arm_qp": t4 - t3, "rest": (t3 - t2) + (t5 - t4)}
         return Command(tau, mode)
 
-    def _check_loss(self, t, f_meas, f_d):
+    def _check_loss(self, t, f_meas, f_d, at_limit):
         cmd = np.linalg.norm(f_d, axis=1)
         got = np.linalg.norm(f_meas, axis=1)
-        lost = self.active & (cmd > 0.3) & (got < self.cfg.loss_force)
+        lost = self.active & ~at_limit & (cmd > 0.1) & (got < self.cfg.loss_force)
         self._loss = np.where(lost, self._loss + 1, 0)
         for i in np.flatnonzero(self._loss >= 30):
             self.active[i] = False
