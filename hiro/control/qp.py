@@ -13,8 +13,8 @@ call and only updated afterwards (warm-started where the solver supports it):
 * ``daqp``: DAQP dual active-set (``daqp.Model``: ``setup`` once, ``update`` + ``solve``; the
   active set of the previous tick is the warm start). The default (``hiro bench control``).
 * ``osqp``: OSQP ADMM (``osqp.OSQP``: the sparsity pattern is declared dense once, ``update``
-  replaces the values, warm-started from the previous primal/dual; eps 1e-6, no polishing: OSQP 1.x prints on every
-  polish and 1e-6 suffices here).
+  replaces the values, warm-started from the previous primal/dual; eps 1e-7, no polishing: OSQP 1.x prints on every
+  polish).
 * ``quadprog``: Goldfarb-Idnani (``quadprog.solve_qp``; stateless, no warm start).
 * ``proxqp``: ProxQP dense (``proxsuite.proxqp.dense.QP``: ``init`` then one ``solve`` right away,
   as ProxQP 0.8 segfaults on ``update`` before the first solve, then ``update`` + ``solve`` warm
@@ -179,7 +179,7 @@ class _Osqp:
             P = self.sparse.csc_matrix((Px, self.iu[0], np.concatenate([[0], np.cumsum(np.arange(1, n + 1))])), shape=(n, n))
             self.prob = self.osqp.OSQP()
             self.prob.setup(P, np.asarray(g, float), self._csc_dense(self.M), self.l, self.u, verbose=False,
-                            eps_abs=1e-6, eps_rel=1e-6, polishing=False, warm_starting=True, max_iter=4000)
+                            eps_abs=1e-7, eps_rel=1e-7, polishing=False, warm_starting=True, max_iter=4000)
         else:
             self.prob.update(q=np.asarray(g, float), l=self.l, u=self.u, Px=Px, Ax=self.M.ravel(order="F"))
         res = self.prob.solve(raise_error=False)
