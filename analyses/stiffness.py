@@ -1,0 +1,183 @@
+"""``hiro stiffness``: the displayable-stiffness sweep of the paper's Fig. 21, in simulation.
+
+Protocol (spec §5.2, [seed]): for each virtual damping D (steps of 5 N·s/m), raise the virtual
+stiffness K in steps until the device vibrates; the largest K before that is the maximum
+displayable stiffness for that D. Here the participant is the operator model holding the knife
+still, pressed onto the penalty surface (the reference goes down over 0.3 s to a depth that asks
+about ``press_force`` of the surface, then holds). A run at (K, D) **fails** when
+
+* the surface force oscillates in the last ``window`` seconds with a peak-to-peak above
+  ``osc_threshold`` × ``press_force`` (20 %; sustained: the second half of the window at least
+  half the first), or
+* contact is lost during the hold (the surface force drops to zero), or
+* the fingers saturate (the distribution is infeasible on more than 5 % of the hold's ticks).
+
+K_max(D) is found by bisection on the K grid ``k_step`` (stable at K, unstable above assumed
+monotone), up to ``k_max``. Beside it the passivity bound of a sampled virtual wall (Colgate):
+b > K T/2 + B, i.e. K < 2 (b − B)/T, with T the period and b the device's own damping at the
+working point along the surface normal, from the finger damping (controller K3 + the plant's
+viscous friction) through the closed chain: B_tool = D_toolᵀ J_CF⁻ᵀ diag(d) J_CF⁻¹ D_tool and
+b = 1 / (nᵀ D_p B_tool⁻¹ D_pᵀ n). The published figure: ≈ 6 kN/m for the real device [seed].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hiro.analyses.experiment import run_loop
+from hiro.analyses.setup import build, choose_fingers
+from hiro.control.controller import load_control_params
+from hiro.errors import HiroInputError
+from hiro.params import load_params, value
+from hiro.sim.environment import PenaltySurface
+from hiro.sim.operator import Reference
+
+HOLD_START = 0.5
+
+
+@dataclass
+class Trial:
+    K: float
+    D: float
+    stable: bool
+    reason: str
+    ptp_N: float     # peak-to-peak of the surface force over the last half window
+
+
+def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float = 0.6, press_force: float = 1.0,
+          osc_threshold: float = 0.2, params=None, control=None) -> Trial:
+    e = build("knife", fingers, params=params, control=control)
+    m = e.model
+    C = e.control
+    link, off = m.spec.working_point
+    tip0 = m.point_world(link, off)
+    gap = float(value(C, "knife_press.surface_below_tip"))
+    surf = PenaltySurface(tip0 - np.array([0, 0, gap]), K, D, 0.0, link=link, offset=off)
+    e.controller.scene = surf
+    K_arm = e.operator.p.K_arm
+    depth = gap + press_force / K_arm + (press_force / K if K > 0 else 0.0)
+    p0, R0 = e.p0, e.R0
+
+    def ref(t):
+        s = min(1.0, t / 0.3)
+        w = 0.5 * (1 - math.cos(math.pi * s))
+        dw = 0.5 * math.pi / 0.3 * math.sin(math.pi * s) if t < 0.3 else 0.0
+        return Reference(p0 - np.array([0, 0, depth * w]), np.array([0, 0, -depth * dw]), R0, np.zeros(0), np.zeros(0))
+
+    e.operator.reference = ref
+    steps = int(round(duration / e.plant.dt))
+    depth_log = np.zeros(steps)
+    force_log = np.zeros(steps)
+    feas = np.zeros(steps, bool)
+    for k in range(steps):
+        r = e.plant.read()
+        cmd = e.controller.tick(r)
+        e.plant.apply(cmd)
+        depth_log[k] = surf.depth
+        force_log[k] = surf.F_world[2]
+        feas[k] = e.controller.rec.feasible
+    t = np.arange(steps) * e.plant.dt
+    hold = t >= HOLD_START
+    win = t >= duration - window
+    f = force_log[win]
+    half = f.size // 2
+    ptp1, ptp2 = float(np.ptp(f[:half])), float(np.ptp(f[half:]))
+    if not np.all(np.isfinite(depth_log)):
+        return Trial(K, D, False, "diverged", float("nan"))
+    if np.any(depth_log[hold] <= 0):
+        return Trial(K, D, False, "contact lost", ptp2)
+    if ptp2 > osc_threshold * press_force and ptp2 >= 0.5 * ptp1:
+        return Trial(K, D, False, "sustained oscillation", ptp2)
+    if np.mean(~feas[hold]) > 0.05:
+        return Trial(K, D, False, "finger forces saturate", ptp2)
+    return Trial(K, D, True, "stable", ptp2)
+
+
+def device_damping(fingers, params=None, control=None) -> float:
+    """b [N·s/m]: the device's own damping at the knife's working point along the surface normal
+    (module docstring), at the nominal pose."""
+    from hiro.control.model import ControlModel
+
+    P = params if params is not None else load_params()
+    C = control if control is not None else load_control_params()
+    m = ControlModel("knife", fingers, params=P)
+    m.update(m.q0, np.zeros(m.ndof))
+    d = float(value(C, "finger.K3")) + float(np.mean(value(P, "finger.damping")))
+    n3 = 3 * m.n
+    Jcf = np.zeros((n3, n3))
+    for i in range(m.n):
+        Jcf[3 * i:3 * i + 3, 3 * i:3 * i + 3] = m.Jc[i]
+    A = np.linalg.solve(Jcf, m.D_tool)                      # q̇_F = J_CF⁻¹ D_tool v
+    B_tool = d * A.T @ A
+    link, off = m.spec.working_point
+    Dp = m.R_wb.T @ m.point_map(link, off)                  # Σ_b rows
+    nb = m.R_wb.T @ np.array([0.0, 0.0, 1.0])
+    mob = nb @ Dp @ np.linalg.solve(B_tool, Dp.T @ nb)
+    return float(1.0 / mob)
+
+
+def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, fingers=None, duration: float = 1.5,
+          progress=None, params=None, control=None) -> dict:
+    P = params if params is not None else load_params()
+    C = control if control is not None else load_control_params()
+    ks = float(value(C, "stiffness_sweep.k_step")) if k_step is None else float(k_step)
+    km = float(value(C, "stiffness_sweep.k_max")) if k_max is None else float(k_max)
+    if not (ks > 0 and km > ks):
+        raise HiroInputError(f"--k-step and --k-max must satisfy 0 < k_step < k_max, got {ks}, {km}")
+    dampings = [float(x) for x in dampings]
+    if any(not (math.isfinite(x) and x >= 0) for x in dampings):
+        raise HiroInputError(f"--damping values must be >= 0 N s/m, got {dampings}")
+    fs = choose_fingers("knife", fingers, P)
+    dt = float(value(P, "control.period"))
+    b = device_damping(fs, P, C)
+    rows, trials = [], []
+    n_grid = int(km // ks)
+    for i, D in enumerate(dampings):
+        lo, hi = 0, n_grid + 1     # grid index: lo stable (K = 0 trivially), hi unstable (beyond k_max)
+        last = {}
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            tr = trial(mid * ks, D, fs, duration=duration, params=P, control=C)
+            trials.append(tr)
+            last[mid] = tr
+            if tr.stable:
+                lo = mid
+            else:
+                hi = mid
+        reason = last[hi].reason if hi in last else f"stable up to k_max = {km:g} N/m"
+        rows.append({"D": D, "K_max": lo * ks, "first_unstable_K": hi * ks if hi <= n_grid else None,
+                     "reason": reason, "passivity_K_max": max(0.0, 2.0 * (b - D) / dt)})
+        if progress is not None:
+            progress(i + 1, len(dampings))
+    return {"tool": "knife", "fingers": fs, "k_step": ks, "k_max": km, "period_s": dt, "device_damping_b": b,
+            "published_max_stiffness": float(value(P, "experiment.max_displayable_stiffness")),
+            "rows": rows, "trials": [tr.__dict__ for tr in trials]}
+
+
+def format_table(res: dict) -> str:
+    lines = [f"displayable stiffness, knife held by {', '.join(res['fingers'])}; K step {res['k_step']:g} N/m, "
+             f"T = {res['period_s'] * 1e3:g} ms, device damping b = {res['device_damping_b']:.3g} N s/m",
+             f"{'D [N s/m]':>10} {'K_max [N/m]':>12} {'first unstable':>15} {'passivity 2(b-D)/T':>19}  reason"]
+    for r in res["rows"]:
+        fu = f"{r['first_unstable_K']:.0f}" if r["first_unstable_K"] is not None else "-"
+        lines.append(f"{r['D']:10.1f} {r['K_max']:12.0f} {fu:>15} {r['passivity_K_max']:19.0f}  {r['reason']}")
+    lines.append(f"published (real device, participants): about {res['published_max_stiffness']:.0f} N/m [seed]")
+    return "\n".join(lines)
+
+
+def plot(res: dict, path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    D = [r["D"] for r in res["rows"]]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(D, [r["K_max"] for r in res["rows"]], "o-", label="simulated K_max")
+    ax.plot(D, [r["passivity_K_max"] for r in res["rows"]], "--", label="passivity 2(b − D)/T")
+    ax.axhline(res["published_max_stiffness"], color="k", ls=":", label="≈ 6 kN/m reported")
+    ax.set_xlabel("virtual damping D [N s/m]"); ax.set_ylabel("max displayable K [N/m]"); ax.legend()
+    ax.set_title("displayable stiffness (Fig. 21 analogue)")
+    fig.tight_layout(); fig.savefig(path, dpi=100); plt.close(fig)
