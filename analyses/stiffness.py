@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.analyses.experiment import run_loop
 from hiro.analyses.setup import build, choose_fingers
 from hiro.control.controller import load_control_params
 from hiro.errors import HiroInputError

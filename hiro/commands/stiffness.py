@@ -36,7 +36,9 @@ def _run(args: argparse.Namespace) -> int:
     res = sweep(dampings, k_step=args.k_step, k_max=args.k_max, fingers=args.fingers,
                 duration=args.trial_duration, progress=None if args.quiet else Progress("stiffness"))
     if report is not None:
-        import tempfile, os, shutil
+        import tempfile
+        import os
+        import shutil
         from pathlib import Path
         tmp = Path(tempfile.mkdtemp(dir=report.parent, prefix=f".{report.name}."))
         try:

@@ -68,7 +68,8 @@ class ControllerConfig:
     def from_params(cls, P: dict | None = None, C: dict | None = None, **over) -> "ControllerConfig":
         P = P if P is not None else load_params()
         C = C if C is not None else load_control_params()
-        v = lambda k: float(value(C, k))
+        def v(k):
+            return float(value(C, k))
         cfg = cls(FingerGains(v("finger.K1"), v("finger.K2"), v("finger.K3"), v("finger.integral_limit")),
                   v("finger.hold_bandwidth"), np.radians(v("finger.limit_margin_deg")), v("finger.contact_loss_force"),
                   v("arm.bandwidth"), v("arm.damping_ratio"), v("arm.qp_gamma"), v("arm.v_max"),

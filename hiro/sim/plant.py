@@ -17,7 +17,7 @@ Plant effects (:class:`PlantOptions`): ``friction`` (+ ``friction_scale``), ``se
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
