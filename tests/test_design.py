@@ -212,3 +212,45 @@ def test_design_bad_input(tmp_path, hiro_cli, spec_text, extra, msg):
     assert len(lines) == 1 and msg in lines[0] and "Traceback" not in out.stderr
     assert list(outdir.iterdir()) == []
     assert (tools_dir() / "knife.urdf").read_text().count("contact_1_fix") == 1
+
+
+def test_wrench_file_and_the_qp_limits(tmp_path):
+    """A user wrench set: a small force is displayed exactly (the minimum-norm forces), a force
+    beyond what three fingers can give is flagged infeasible and stays within each finger's limit."""
+    from hiro.analyses.design import ForceModel, force_energy, load_wrenches
+    from hiro.analyses.region import sample_region
+    from hiro.kinematics import min_norm_forces
+
+    f = tmp_path / "w.toml"
+    f.write_text('frame = "base"\nweight = true\n[[wrench]]\nname = "push"\nforce = [0.5, -0.2, 1.0]\n'
+                 '[[wrench]]\nname = "huge"\nforce = [0.0, 0.0, 30.0]\n')
+    ws = load_wrenches(f)
+    assert [w.name for w in ws] == ["push", "huge", "weight"]
+    ev = Evaluator("knife")
+    res = ev.evaluate(sample_region(ev.spec, 1, 0), sets=[(("thumb", "index", "ring"), ("contact_1", "contact_2", "contact_3"))])
+    s = res.sets[0]
+    assert s.verdict == "ok"
+    fi = [ev.pool.index(x) for x in s.fingers]
+    q0 = res.table.q[0, fi, [0, 1, 2]]
+    fm = ForceModel(ev, 3)
+    fr = fm.forces(s.fingers, list(s.assignment.values()), q0, ev.spec.pose, None, ws)
+    ev.tk.set_pose_base(ev.spec.pose)
+    D = ev.tk.D_tool(list(s.assignment.values()))
+    ref = np.linalg.norm(min_norm_forces(D, [0.5, -0.2, 1.0, 0, 0, 0]).reshape(-1, 3), axis=1)
+    assert np.allclose(fr["norms"][0], ref, atol=1e-6) and fr["feasible"][0]
+    assert not fr["feasible"][1] and fr["norms"][1].max() <= fm.max_force + 1e-6
+    assert force_energy(fr) > 100.0
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[wrench]]\nname = "x"\nforce = [1, 2]\n')
+    with pytest.raises(HiroInputError, match="force must be 3 finite numbers"):
+        load_wrenches(bad)
+
+
+@pytest.mark.parametrize("extra,msg", [
+    (["--scheduler", "tcp://127.0.0.1:9"], "no Dask scheduler answers"),
+    (["--fingers", "thumb,pinky"], "unknown finger 'pinky'"),
+])
+def test_place_bad_input(tmp_path, hiro_cli, extra, msg):
+    out = hiro_cli("place", "knife", "--out", tmp_path / "k.toml", *extra)
+    assert out.returncode == 2 and msg in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
