@@ -27,13 +27,14 @@ weight, ``params/hiro3.toml``):
     moment = [0.0, 0.0, 0.0]  # N m, about the tool origin
 
 **Objective** (minimised). Variables: the pose (as :mod:`hiro.analyses.placement`) and each free
-contact's coordinates in its box (or the segment parameter). The finger set and assignment are
-the baseline's (``hiro connect`` on the tool as given: the minimum finger count; ``--fingers``
-overrides). Per candidate: the connection evaluation of that set over the working region with
-full reachability (:meth:`hiro.analyses.connect.Evaluator.evaluate`, the same code as
-``hiro connect``); not ok (unreachable, singular, a joint on its limit) → 10⁴ − score
-(:func:`hiro.analyses.placement.set_score`). Otherwise, at the nominal pose, for each wrench w
-the force-distribution QP of :mod:`hiro.control.distribution` (per-contact force limit
+contact's coordinates in its box (or the segment parameter). Per candidate: the connection
+evaluation over the working region with full reachability
+(:meth:`hiro.analyses.connect.Evaluator.evaluate`, the same code as ``hiro connect``) of the
+sets with the baseline's minimum finger count (``hiro connect`` on the tool as given; the pool
+restricted by ``--fingers``); the forces are those of the set it chooses (argmax worst-case PI).
+No ok set of that size (unreachable, singular, a joint on its limit, or more fingers needed) →
+10⁴ − score (:func:`hiro.analyses.placement.candidate_score`). Otherwise, at the nominal pose,
+for each wrench w the force-distribution QP of :mod:`hiro.control.distribution` (force limit
 ``finger.max_fingertip_force``, magnet pull-off ``magnet.pull_off_force`` along the seat's axis)
 gives f_C with D_toolᵀ f_C = F_w (eq. 13); the energy is
 
@@ -461,7 +462,7 @@ def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | 
         if not any(np.allclose(out.population[i], c) for c in xs):
             xs.append(out.population[i])
     chk = DesignCheck(poses=check_poses, **common)
-    checked = PopulationMap(client, chk).evaluate(xs)
+    checked = PopulationMap(client, chk, progress, total=len(xs)).evaluate(xs)
     ok = [i for i in range(len(xs)) if checked[i][1]["verdict"] == "ok"]
     pick = min(ok or [0], key=lambda i: (checked[i][0], i))
     # the baseline: the tool as given (its spheres may lie outside the admissible regions)

@@ -266,7 +266,7 @@ def place(tool, *, client, fingers: list[str] | None = None, variant: str = "E",
     set_keys = sorted(best_per_set)
     xs = ([np.zeros(6)] if spec.has_pose else []) + cands + [best_per_set[k][1] for k in set_keys]
     chk = CheckObjective(poses=check_poses, min_size=2, max_size=5, **common)
-    pm = PopulationMap(client, chk)
+    pm = PopulationMap(client, chk, progress, total=len(xs))
     checked = pm.evaluate(xs)
     start = None
     off = 0
