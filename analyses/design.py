@@ -40,7 +40,8 @@ gives f_C with D_toolᵀ f_C = F_w (eq. 13); the energy is
 
     max_w max_i ‖f_Ci(w)‖  [N]        (+100 + 10 ‖residual‖ when some wrench is infeasible)
 
-the largest fingertip force needed to display the wrench set. The baseline is the tool as
+the largest fingertip force needed to display the wrench set. ``--min-pi X`` adds the
+constraint worst-case PI ≥ X (5000 + shortfall below it). The baseline is the tool as
 given (sidecar pose, URDF spheres), evaluated the same way; the search starts from the start
 pose with each sphere at its current place (projected onto its region). The search, its check over
 ``check_poses`` region poses and the never-worse-than-the-start rule are those of ``hiro place``.
@@ -323,6 +324,7 @@ class DesignObjective(Objective):
     seed: int
     variant: str = "E"
     baseline: bool = False  # evaluate the tool as given (sidecar pose, URDF spheres), whatever x
+    min_pi: float | None = None  # worst-case PI floor (--min-pi); below it: 5000 + shortfall
     key: str = field(default_factory=lambda: uuid.uuid4().hex)
 
     def build(self):
@@ -359,6 +361,8 @@ class DesignObjective(Objective):
         q0 = res.table.q[0, fi, ci]
         fr = fm.forces(c.fingers, [c.assignment[f] for f in c.fingers], q0, T,
                        region.joints[0] if self.spec.k else None, self.wrenches)
+        if self.min_pi is not None and c.pi < self.min_pi and not self.baseline:
+            return BIG / 2 + (self.min_pi - c.pi), res, c, fr
         return force_energy(fr), res, c, fr
 
     def score(self, ctx, x):
@@ -421,7 +425,7 @@ def _summary(T, chk: dict, energy: float, conn) -> dict:
 def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | None = None, seed: int = 0,
            poses: int = 12, check_poses: int = 200, popsize: int = 30, iterations: int = 20,
            span_mm: float = 20.0, rot_span_deg: float = 30.0, top: int = 6, variant: str = "E",
-           progress=None, connect_check=True) -> DesignResult:
+           min_pi: float | None = None, progress=None, connect_check=True) -> DesignResult:
     """Run the design search (module docstring) on the Dask ``client``."""
     t0 = time.perf_counter()
     P = load_params()
@@ -450,7 +454,7 @@ def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | 
     x_start = np.array(start)
     common = dict(spec=spec, pool=fingers, fingers=None, contacts=None, n_fingers=n_fingers,
                   min_size=max(3, min_fingers_for(spec.k)), placements=placements, wrenches=wrenches,
-                  p0=p0, R0=R0, seed=seed, variant=variant, current=current)
+                  p0=p0, R0=R0, seed=seed, variant=variant, current=current, min_pi=min_pi)
     obj = DesignObjective(poses=poses, **common)
     out = differential_evolution(obj, bounds, client=client, seed=seed, popsize=popsize, maxiter=iterations,
                                  members=[x_start], progress=progress)
@@ -482,7 +486,7 @@ def design(tool, spec_file, *, client, wrenches_file=None, fingers: list[str] | 
                     "parent": spec.contact_parent[c]} for c in spec.contacts}
     search = {"seed": seed, "poses": poses, "check_poses": check_poses, "popsize": popsize,
               "iterations": iterations, "generations": out.generations, "evaluations": out.evaluations + len(xs) + 1,
-              "span_mm": span_mm, "rot_span_deg": rot_span_deg, "picked": "start" if pick == 0 else "search",
+              "span_mm": span_mm, "rot_span_deg": rot_span_deg, "min_pi": min_pi, "picked": "start" if pick == 0 else "search",
               "workers": len(client.scheduler_info().get("workers", {})), "seconds": time.perf_counter() - t0,
               "limits": {"max_force_N": float(value(P, "finger.max_fingertip_force")),
                          "pull_off_N": float(value(P, "magnet.pull_off_force"))}}

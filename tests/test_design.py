@@ -254,3 +254,20 @@ def test_place_bad_input(tmp_path, hiro_cli, extra, msg):
     out = hiro_cli("place", "knife", "--out", tmp_path / "k.toml", *extra)
     assert out.returncode == 2 and msg in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_min_pi_floor_penalises_a_candidate_below_it():
+    from hiro.analyses.design import DesignObjective, ForceModel
+
+    spec = load_tool("knife")
+    ev = Evaluator(spec)
+    cur = {c: v.copy() for c, v in ev.nominal_contacts.items()}
+    pl = load_spec(BOX20, spec.contacts, cur)
+    x0 = np.concatenate([np.zeros(6)] + [p.start(cur[p.contact]) for p in pl])
+    kw = dict(spec=spec, pool=None, fingers=None, contacts=None, n_fingers=3, min_size=3, placements=pl,
+              wrenches=default_wrenches(), p0=spec.pose[:3, 3], R0=spec.pose[:3, :3], current=cur, poses=5, seed=0)
+    ctx = (ev, ForceModel(ev, 3))
+    e_free, res, c, fr = DesignObjective(**kw).run(ctx, x0, 5)
+    assert e_free == pytest.approx(fr["norms"].max()) and e_free < 1.0
+    e_floor, *_ = DesignObjective(min_pi=c.pi + 0.1, **kw).run(ctx, x0, 5)
+    assert e_floor == pytest.approx(5000.0 + 0.1)

@@ -66,6 +66,7 @@ def _run(args) -> int:
         res = design(spec, args.contacts, client=client, wrenches_file=args.wrenches, fingers=fingers,
                      seed=args.seed, poses=args.poses, check_poses=args.check_poses, popsize=args.popsize,
                      iterations=args.iterations, span_mm=args.span_mm, rot_span_deg=args.rot_span_deg,
+                     min_pi=args.min_pi,
                      progress=Progress(f"design {spec.name}", enabled=True if args.progress else None))
     ok = res.design["verdict"] == "ok"
     written = []
@@ -113,6 +114,8 @@ def register(sub) -> None:
     p.add_argument("--iterations", type=int, default=15, help="generations (default 15)")
     p.add_argument("--span-mm", type=float, default=20.0, help="pose position bounds, ± mm (default 20)")
     p.add_argument("--rot-span-deg", type=float, default=30.0, help="pose rotation bounds, ± deg (default 30)")
+    p.add_argument("--min-pi", type=float, default=None,
+                   help="also require the worst-case PI over the region to stay >= this (default: no floor)")
     p.add_argument("--json", action="store_true", help="print one JSON object (format hiro-design/1)")
     add_cluster_arguments(p)
     p.set_defaults(func=_run)
