@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from hiro.errors import HiroInputError, OutputExistsError
+from hiro.outputs import check_output as _check_output
 
 _HEADER = re.compile(r"^\s*\[")
 _POSE = re.compile(r"^\s*\[\s*pose\s*\]\s*(#.*)?$")
@@ -76,25 +77,16 @@ def urdf_with_contacts(text: str, positions: dict[str, np.ndarray], note: str) -
     return '<?xml version="1.0"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 
 
-def check_output(path: str | Path, force: bool, arg: str, inputs: list[Path] = ()) -> Path:
-    """Refuse, before any work, an output whose folder is missing, or that exists (without
-    ``--force``); the input files are outputs only with ``--force`` too."""
-    p = Path(path)
-    if not p.parent.exists():
-        raise HiroInputError(f"{arg} {p}: the folder {p.parent} does not exist")
-    if p.is_dir():
-        raise HiroInputError(f"{arg} {p}: is a folder, give a file name")
-    if p.exists() and not force:
-        what = " (it is the input tool's own file)" if any(_same(p, q) for q in inputs) else ""
-        raise OutputExistsError(f"{arg} {p}: exists{what}; use --force to overwrite it")
-    return p
-
-
-def _same(a: Path, b: Path) -> bool:
+def check_output(path: str | Path, force: bool, arg: str, inputs: list[Path] = (),
+                 suffixes: tuple[str, ...] = ()) -> Path:
+    """:func:`hiro.outputs.check_output` (the one rule for output paths), and its message says so
+    when the existing output is one of the input tool's own files."""
     try:
-        return Path(a).resolve() == Path(b).resolve()
-    except OSError:
-        return False
+        return _check_output(path, arg, force=force, suffixes=suffixes)
+    except OutputExistsError as exc:
+        if any(_same(Path(path), q) for q in inputs):
+            raise OutputExistsError(f"{exc} (it is the input tool's own file)") from None
+        raise
 
 
 def fmt_pose(T: np.ndarray) -> str:
@@ -110,3 +102,10 @@ def pose_json(T: np.ndarray) -> dict:
 def finite(x):
     x = float(x)
     return x if math.isfinite(x) else (None if math.isnan(x) else ("inf" if x > 0 else "-inf"))
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except OSError:
+        return False

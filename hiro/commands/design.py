@@ -35,12 +35,12 @@ def _run(args) -> int:
     from hiro.analyses.search import open_client
     from hiro.analyses.toolwrite import check_output, sidecar_with_pose, urdf_with_contacts
     from hiro.atomic import write_atomic
-    from hiro.commands.place import add_cluster_arguments  # noqa: F401  (same options)
-    from hiro.errors import HiroInputError
+    from hiro.commands.place import check_fingers
     from hiro.progress import Progress
     from hiro.tooldesc import load_tool
 
     spec = load_tool(args.tool)
+    fingers = check_fingers(args.fingers)
     # validate the inputs and the outputs before any work
     from hiro.analyses.connect import Evaluator
     load_spec(args.contacts, spec.contacts, {c: v for c, v in Evaluator(spec).nominal_contacts.items()})
@@ -49,19 +49,14 @@ def _run(args) -> int:
     outs = {}
     inputs = [spec.urdf, spec.sidecar]
     if args.out:
-        u = check_output(args.out, args.force, "--out", inputs)
-        if u.suffix != ".urdf":
-            raise HiroInputError(f"--out {u}: give the new tool's .urdf (its sidecar .toml goes beside it)")
+        u = check_output(args.out, args.force, "--out", inputs, suffixes=(".urdf",))
         outs["urdf"] = u
         outs["sidecar"] = check_output(u.with_suffix(".toml"), args.force, "--out (sidecar)", inputs)
         outs["plot"] = u.with_name(u.stem + ".forces.png")
     if args.plot:
         outs["plot"] = Path(args.plot)
     if "plot" in outs:
-        if outs["plot"].suffix.lower() != ".png":
-            raise HiroInputError(f"--plot {outs['plot']}: give a .png file")
-        check_output(outs["plot"], args.force, "--plot", inputs)
-    fingers = [s.strip() for s in args.fingers.split(",")] if args.fingers else None
+        check_output(outs["plot"], args.force, "--plot", inputs, suffixes=(".png",))
     with open_client(args.scheduler, args.workers, processes=not args.threads) as client:
         res = design(spec, args.contacts, client=client, wrenches_file=args.wrenches, fingers=fingers,
                      seed=args.seed, poses=args.poses, check_poses=args.check_poses, popsize=args.popsize,

@@ -24,16 +24,24 @@ def add_cluster_arguments(p) -> None:
     p.add_argument("--progress", action="store_true", help="show the progress bar even when not on a terminal")
 
 
+def check_fingers(text):
+    """``--fingers``: None (all five) or a list of known fingers; an empty list is refused."""
+    from hiro.checks import parse_finger_list
+    from hiro.kinematics import check_finger
+
+    fingers = parse_finger_list(text)
+    for f in fingers or []:
+        check_finger(f)
+    return fingers
+
+
 def plan_outputs(args, spec) -> dict:
     """The files the command will write, checked before any work."""
     from hiro.analyses.toolwrite import check_output
 
     if not args.out:
         return {}
-    side = check_output(args.out, args.force, "--out", [spec.sidecar])
-    if side.suffix != ".toml":
-        from hiro.errors import HiroInputError
-        raise HiroInputError(f"--out {side}: a sidecar is a .toml file")
+    side = check_output(args.out, args.force, "--out", [spec.sidecar], suffixes=(".toml",))
     urdf = side.with_suffix(".urdf")
     out = {"sidecar": side}
     if urdf.exists():
@@ -55,11 +63,7 @@ def _run(args) -> int:
 
     spec = load_tool(args.tool, require_pose=False)
     outs = plan_outputs(args, spec)
-    fingers = [s.strip() for s in args.fingers.split(",")] if args.fingers else None
-    if fingers:
-        from hiro.kinematics import check_finger
-        for f in fingers:
-            check_finger(f)
+    fingers = check_fingers(args.fingers)
     with open_client(args.scheduler, args.workers, processes=not args.threads) as client:
         res = place(spec, client=client, fingers=fingers, variant=args.variant, seed=args.seed, poses=args.poses,
                     check_poses=args.check_poses, popsize=args.popsize, iterations=args.iterations,
