@@ -271,3 +271,20 @@ def test_min_pi_floor_penalises_a_candidate_below_it():
     assert e_free == pytest.approx(fr["norms"].max()) and e_free < 1.0
     e_floor, *_ = DesignObjective(min_pi=c.pi + 0.1, **kw).run(ctx, x0, 5)
     assert e_floor == pytest.approx(5000.0 + 0.1)
+
+
+def test_place_on_a_running_scheduler(tmp_path, hiro_cli):
+    """--scheduler ADDRESS: the command uses a cluster it did not start (here: threads of this
+    test process behind a TCP scheduler) and gives the same pose as its own local cluster."""
+    from distributed import LocalCluster
+
+    args = ["place", "knife", "--popsize", "6", "--iterations", "1", "--check-poses", "10", "--json"]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+                      dashboard_address=None, scheduler_kwargs={"dashboard_address": ":0"}) as cluster:
+        remote = hiro_cli(*args, "--scheduler", cluster.scheduler_address)
+        ran_there = "run_task" in cluster.scheduler.task_prefixes
+    assert remote.returncode == 0, remote.stderr
+    local = hiro_cli(*args, "--threads", "--workers", "2")
+    a, b = json.loads(remote.stdout), json.loads(local.stdout)
+    assert a["search"]["workers"] == 1 and b["search"]["workers"] == 2 and ran_there
+    assert a["best"]["pose"] == b["best"]["pose"] and a["best"]["pi"] == b["best"]["pi"]
