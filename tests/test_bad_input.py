@@ -52,6 +52,8 @@ def no_work(monkeypatch):
     (["simulate", "excitation", "--duration", "nan", "--out", "{tmp}/a.csv"], "--duration"),
     (["simulate", "excitation", "--duration", "0.01", "--dt", "1e-9", "--out", "{tmp}/a.csv"], "--dt must be in"),
     (["simulate", "excitation", "--duration", "1", "--seed", "-3", "--out", "{tmp}/a.csv"], "--seed must be an integer >= 0"),
+    (["place", "knife", "--seed", "-1"], "--seed must be an integer >= 0"),
+    (["design", "knife", "--contacts", "{tmp}/none.toml", "--seed", "-2"], "--seed must be an integer >= 0"),
     (["bench", "connect", "--repeat", "0"], "--repeat must be a number > 0"),
     (["bench", "model", "--ticks", "-1"], "--ticks must be a number > 0"),
     (["bench", "view", "--duration", "1e9"], "--duration must be at most 600"),

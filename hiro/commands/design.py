@@ -31,6 +31,9 @@ from pathlib import Path
 
 
 def _run(args) -> int:
+    from hiro.checks import check_seed
+
+    check_seed(args.seed)  # before any work (numpy refuses a negative seed with a traceback)
     from hiro.analyses.design import design, format_design, load_spec, load_wrenches, plot_forces
     from hiro.analyses.search import open_client
     from hiro.analyses.toolwrite import check_output, sidecar_with_pose, urdf_with_contacts

@@ -54,6 +54,9 @@ def plan_outputs(args, spec) -> dict:
 
 
 def _run(args) -> int:
+    from hiro.checks import check_seed
+
+    check_seed(args.seed)  # before any work (numpy refuses a negative seed with a traceback)
     from hiro.analyses.placement import format_place, place
     from hiro.analyses.search import open_client
     from hiro.analyses.toolwrite import sidecar_with_pose
