@@ -110,8 +110,12 @@ def urdf_text(params: dict | None = None) -> str:
                       ("magnet", "0.85 0.15 0.15 1")):
         out.append(f'  <material name="{mat}"><color rgba="{rgba}"/></material>\n')
     # ---- arm
-    out.append('  <link name="arm_base">\n' + _inertial(1.0, [0, 0, 0], np.eye(3) * 1e-3)
-               + '    <visual><geometry><box size="0.08 0.08 0.04"/></geometry><material name="arm"/></visual>\n'
+    # The base link is the world frame (the shoulder at arm.base_position); its box sits under arm_j1.
+    shoulder = np.asarray(v("arm.base_position"), float)
+    base_box = shoulder - np.array([0.0, 0.0, 0.02 + 0.025])
+    out.append('  <link name="arm_base">\n' + _inertial(1.0, base_box, np.eye(3) * 1e-3)
+               + f'    <visual><origin xyz="{_fmt(base_box)}"/><geometry><box size="0.08 0.08 0.04"/></geometry>'
+               '<material name="arm"/></visual>\n'
                + "  </link>\n")
     axes = v("arm.joint_axes")
     lo = np.radians(v("arm.lower_deg"))

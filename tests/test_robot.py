@@ -112,3 +112,13 @@ def test_arm_links_lie_between_their_joint_and_the_next():
     # connected: each cylinder touches the next one's end
     for (a0, a1), (b0, b1) in zip(ends, ends[1:]):
         assert min(np.linalg.norm(x - y) for x in (a0, a1) for y in (b0, b1)) < 1e-9
+
+
+def test_arm_base_box_sits_under_the_shoulder():
+    """The arm's base box is drawn at the shoulder (arm_j1), not at the world origin 0.43 m away."""
+    sk = load_skeleton(hiro_urdf_path())
+    base = sk.getBodyNode("arm_base")
+    j1 = sk.getJoint("arm_j1").getTransformFromParentBodyNode().translation()
+    boxes = [base.getShapeNode(k).getWorldTransform().translation() for k in range(base.getNumShapeNodes())]
+    assert boxes, "arm_base has a visual"
+    assert min(np.linalg.norm(c - j1) for c in boxes) < 0.05

@@ -7,8 +7,8 @@
   <material name="sensor"><color rgba="0.20 0.45 0.85 1"/></material>
   <material name="magnet"><color rgba="0.85 0.15 0.15 1"/></material>
   <link name="arm_base">
-    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual><geometry><box size="0.08 0.08 0.04"/></geometry><material name="arm"/></visual>
+    <inertial><origin xyz="-0.426 0 0.055" rpy="0 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+    <visual><origin xyz="-0.426 0 0.055"/><geometry><box size="0.08 0.08 0.04"/></geometry><material name="arm"/></visual>
   </link>
   <joint name="arm_j1" type="revolute"><parent link="arm_base"/><child link="arm_l1"/><origin xyz="-0.426 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.57079633" upper="1.57079633" effort="20" velocity="10"/><dynamics damping="2" friction="0"/></joint>
   <link name="arm_l1">
