@@ -5,7 +5,7 @@ set up once):
     minimise   ½ vᵀ Γ v − ∇PIᵀ v              v = q̇_Ad (6,) [rad/s]
     subject to lb ≤ v ≤ ub                     joint position (with margin) and velocity limits
 
-then q_Ad ← q_Ad + v Δt. The arm torque of eq. (26) is formed by the controller:
+then q_Ad ← q_Ad + v Δt each tick; v is held for ``horizon`` ticks between QPs. The arm torque of eq. (26) is formed by the controller:
 τ_A = K4 (q_Ad − q_A) + K5 (q̇_Ad − q̇_A) + g_A(q) + Σ_i J_i,Aᵀ f_di (the reaction of the finger
 forces, J_i,A the seat's linear Jacobian over the arm: the same as J_Aᵀ col[Σ F_di, Σ (p_i − p_hb) × F_di]).
 """
@@ -27,12 +27,16 @@ class ArmQP:
         self.dt, self.margin = dt, margin
         self.qp = DenseQP(6, 0, 0, solver)
         self.last_ok = True
+        self._first = True
+        self.solver = solver
 
-    def solve(self, q_d: np.ndarray, grad_pi: np.ndarray) -> np.ndarray:
-        """v (6,) [rad/s] for this tick."""
+    def solve(self, q_d: np.ndarray, grad_pi: np.ndarray, horizon: int = 1) -> np.ndarray:
+        """v (6,) [rad/s], held for ``horizon`` ticks (the position bounds cover all of them)."""
         H1, c1 = motion_cost(self.G)
         H2, c2 = pi_task(grad_pi)
-        lb, ub = velocity_bounds(q_d, self.lower, self.upper, self.margin, self.v_max, self.dt)
-        sol = self.qp.solve(H1 + H2, c1 + c2, lb=lb, ub=ub)
+        lb, ub = velocity_bounds(q_d, self.lower, self.upper, self.margin, self.v_max, self.dt * horizon)
+        H = H1 + H2
+        sol = self.qp.solve(H if self._first or self.solver == "quadprog" else None, c1 + c2, lb=lb, ub=ub)
+        self._first = False
         self.last_ok = sol.ok
         return np.clip(sol.x, lb, ub) if sol.ok else np.zeros(6)

@@ -14,7 +14,9 @@ Each tick (:meth:`Controller.tick`, readings in, :class:`hiro.interface.Command`
    hold their posture;
 5. **arm** (eqs. 26-27): PI and its analytic gradient (:mod:`~hiro.control.tasks`), the arm QP
    (:class:`~hiro.control.arm_qp.ArmQP`) gives q̇_Ad, q_Ad += q̇_Ad Δt (off with ``use_arm_qp =
-   False``: q_Ad stays), τ_A = K4(q_Ad − q_A) + K5(q̇_Ad − q̇_A) + g_A + Σ J_i,Aᵀ f_di;
+   False``: q_Ad stays), τ_A = K4(q_Ad − q_A) + K5(q̇_Ad − q̇_A) + g_A + Σ J_i,Aᵀ f_di. The PI, its
+   gradient and the QP run every ``qp_every``-th tick (10: 100 Hz; the arm moves slowly, its limits
+   are checked over the whole interval); q_Ad is integrated every tick; the force loop is 1 kHz;
 6. **limit switching** (:class:`~hiro.control.limits.LimitSwitch`) on every finger and arm joint;
 7. **friction compensation** (optional, :class:`~hiro.control.friction.FrictionCompensation`).
 
@@ -61,6 +63,7 @@ class ControllerConfig:
     alpha: float
     beta: float
     gamma: float
+    qp_every: int = 10            # the arm QP runs every qp_every-th tick (it moves the arm slowly)
     use_arm_qp: bool = True
     solver: str = DEFAULT_SOLVER
 
@@ -74,7 +77,8 @@ class ControllerConfig:
                   v("finger.hold_bandwidth"), np.radians(v("finger.limit_margin_deg")), v("finger.contact_loss_force"),
                   v("arm.bandwidth"), v("arm.damping_ratio"), v("arm.qp_gamma"), v("arm.v_max"),
                   np.radians(v("arm.limit_margin_deg")), float(value(P, "performance_index.alpha")),
-                  float(value(P, "performance_index.beta")), float(value(P, "performance_index.gamma")))
+                  float(value(P, "performance_index.beta")), float(value(P, "performance_index.gamma")),
+                  int(v("arm.qp_every")))
         for k, val in over.items():
             setattr(cfg, k, val)
         check_solver(cfg.solver)
@@ -125,6 +129,8 @@ class Controller:
         self.free_idx = np.concatenate([model.hand.dofs[f] for f in model.free]) if model.free else np.zeros(0, int)
         self.held_idx = np.concatenate(model.fdofs)
         self._loss = np.zeros(n, int)
+        self._ticks = 0
+        self._pis = None
         self.events: list[dict] = []
         self.rec = TickRecord()
         self.revolute = [j.kind == "revolute" for j in model.spec.joints]
@@ -175,9 +181,14 @@ class Controller:
         tau[self.held_idx] = tauF.ravel()
         # 5. arm, eqs. (26)-(27)
         t3 = time.perf_counter_ns()
-        pis = pi_gradient(m, cfg.alpha, cfg.beta, cfg.gamma, self.revolute)
+        if self._ticks % cfg.qp_every == 0 or self._pis is None:
+            self._pis = pis = pi_gradient(m, cfg.alpha, cfg.beta, cfg.gamma, self.revolute)
+            if cfg.use_arm_qp:
+                # one QP step covers the qp_every ticks until the next one
+                self.v_Ad = self.arm_qp.solve(self.q_Ad, pis.grad, horizon=cfg.qp_every)
+        pis = self._pis
+        self._ticks += 1
         if cfg.use_arm_qp:
-            self.v_Ad = self.arm_qp.solve(self.q_Ad, pis.grad)
             self.q_Ad = self.q_Ad + self.v_Ad * self.dt
         else:
             self.v_Ad = np.zeros(6)

@@ -115,6 +115,7 @@ class ForceDistribution:
         self.qp_eq = DenseQP(3 * n, self.m, 5 * n, solver)
         self.qp_ls = DenseQP(3 * n, 0, 5 * n, solver)
         self.AT = np.zeros((self.m, 3 * n))
+        self._first = True
 
     def _check(self, D_tool, F_desired, pull_dirs):
         n, m = self.n, self.m
@@ -143,7 +144,8 @@ class ForceDistribution:
         for i in range(n):
             self.C[4 * n + i, 3 * i:3 * i + 3] = U[i]
         self.AT[:] = D.T
-        sol = self.qp_eq.solve(self.H, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
+        sol = self.qp_eq.solve(self.H if self._first else None, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
+        self._first = False
         if sol.ok:
             f = sol.x
             r = D.T @ f - F

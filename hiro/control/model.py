@@ -2,8 +2,8 @@
 
 :class:`ControlModel` is built once from the URDFs (through :func:`hiro.assembly.assemble`, whose
 world is never stepped) and updated each tick from the readings only (:meth:`update`): joint
-angles → the tool pose by closed-chain forward kinematics (Kabsch for a rigid tool, Gauss-Newton
-on eqs. 17-18 with joints), then, in a fixed order into preallocated arrays, everything the tick
+angles → the tool pose by closed-chain forward kinematics (for a rigid tool held at three
+spheres the frame the three seats span, Kabsch for more, Gauss-Newton on eqs. 17-18 with joints), then, in a fixed order into preallocated arrays, everything the tick
 needs:
 
 * ``R_wb`` (3×3), Σ_b in the world; ``D_tool`` (3n×(6+k)) in Σ_b (eqs. 12/23);
@@ -87,6 +87,7 @@ class ControlModel:
                 for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
         self.R_ws_held = np.zeros((self.n, 3, 3))
+        self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
         self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
         self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
 
@@ -110,7 +111,11 @@ class ControlModel:
             self.Zw[i] = J[:3, idx]
             self.JA[i] = J[3:, self.arm]
         self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
-        if self.rigid and self.n >= 3:
+        if self.rigid and self.n == 3:
+            T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv)
+            tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
+            self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
+        elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
             self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
@@ -156,5 +161,26 @@ class ControlModel:
         return self.tool.root.getWorldTransform().matrix().copy()
 
 
-def sk_lin(skel, body) -> np.ndarray:
-    return skel.getLinearJacobian(body, WORLD)
+def _frame(P: np.ndarray) -> np.ndarray:
+    """An orthonormal frame (3×3, columns) from three points: x along p₂ − p₁, z normal to the plane."""
+    a, b = P[1] - P[0], P[2] - P[0]
+    x = a / np.sqrt(a @ a)
+    z = _cross(a, b)
+    z = z / np.sqrt(z @ z)
+    return np.column_stack([x, _cross(z, x), z])
+
+
+def _cross(a, b) -> np.ndarray:
+    """a × b for 3-vectors (np.cross costs ~20 µs per call here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray) -> np.ndarray:
+    """ᵂT_tool (4×4) of a rigid tool from its three sphere centres: R = F_w F_toolᵀ (the frames the
+    three points span in each), t from the centroids. Exact when the loops are closed (the seats on
+    the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise)."""
+    R = _frame(P_world) @ F_tool_inv
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = P_world.mean(0) - R @ P_tool.mean(0)
+    return T

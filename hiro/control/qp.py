@@ -82,7 +82,12 @@ class DenseQP:
         self._impl = {"daqp": _Daqp, "osqp": _Osqp, "quadprog": _Quadprog, "proxqp": _ProxQP}[solver](self.n, self.n_eq, self.n_in)
 
     def solve(self, H, g, A=None, b=None, C=None, l=None, u=None, lb=None, ub=None) -> QPSolution:
+        """``H=None``: the Hessian of the previous call (not sent to the solver again)."""
         n = self.n
+        if H is None:
+            H, self._impl.h_new = self._H, False
+        else:
+            self._H, self._impl.h_new = H, True
         A = np.zeros((0, n)) if A is None else A
         b = np.zeros(0) if b is None else b
         C = np.zeros((0, n)) if C is None else C
@@ -134,10 +139,11 @@ class _Daqp:
                 return None, False, f"daqp setup {flag}"
             self.ready = True
         else:
+            Hu = H if self.h_new else None
             if self.M.shape[0]:
-                self.model.update(H=H, f=g, A=self.M, bupper=self.bu, blower=self.bl)
+                self.model.update(H=Hu, f=g, A=self.M, bupper=self.bu, blower=self.bl)
             else:
-                self.model.update(H=H, f=g, bupper=self.bu, blower=self.bl)
+                self.model.update(H=Hu, f=g, bupper=self.bu, blower=self.bl)
         x, _, flag, _ = self.model.solve()
         if flag < 0:  # infeasible or failed: the next tick starts from a fresh set-up
             self.ready = False
@@ -174,14 +180,17 @@ class _Osqp:
         self.l[:ne], self.u[:ne] = b, b
         self.l[ne:ne + ni], self.u[ne:ne + ni] = _fin(l), _fin(u)
         self.l[ne + ni:], self.u[ne + ni:] = _fin(lb), _fin(ub)
-        Px = np.asarray(H, float)[self.iu]
+        Px = np.asarray(H, float)[self.iu] if (self.h_new or self.prob is None) else None
         if self.prob is None:
             P = self.sparse.csc_matrix((Px, self.iu[0], np.concatenate([[0], np.cumsum(np.arange(1, n + 1))])), shape=(n, n))
             self.prob = self.osqp.OSQP()
             self.prob.setup(P, np.asarray(g, float), self._csc_dense(self.M), self.l, self.u, verbose=False,
                             eps_abs=1e-7, eps_rel=1e-7, polishing=False, warm_starting=True, max_iter=4000)
         else:
-            self.prob.update(q=np.asarray(g, float), l=self.l, u=self.u, Px=Px, Ax=self.M.ravel(order="F"))
+            if self.h_new:
+                self.prob.update(q=np.asarray(g, float), l=self.l, u=self.u, Px=Px, Ax=self.M.ravel(order="F"))
+            else:
+                self.prob.update(q=np.asarray(g, float), l=self.l, u=self.u, Ax=self.M.ravel(order="F"))
         res = self.prob.solve(raise_error=False)
         status = str(res.info.status)
         ok = status.lower() in ("solved", "solved inaccurate")
@@ -240,7 +249,7 @@ class _ProxQP:
             self.qp.solve()  # before any update (ProxQP 0.8 warm-start trap)
             self.qp.settings.initial_guess = self.px.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         else:
-            self.qp.update(H, g, Aeq, beq, self.C, self.l, self.u)
+            self.qp.update(H if self.h_new else None, g, Aeq, beq, self.C, self.l, self.u)
             self.qp.solve()
         st = self.qp.results.info.status
         ok = st == self.px.QPSolverOutput.PROXQP_SOLVED
