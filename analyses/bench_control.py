@@ -6,8 +6,10 @@ Per tick the controller's computation is split into the model reads (joint state
 closed-chain FK, D_tool, Jacobians, gravity, sensor forces), the distribution QP, the arm QP
 (PI, its analytic gradient, the QP) and the rest (eq. 25, eq. 26, limits, bookkeeping); the
 plant's step (DART world step + sensors + operator) is timed apart. JSON keys: ``tick_us``
-{median, p99} (controller only, the default solver), ``split_us`` {part: {median, p99}},
-``step_us`` {median, p99}, ``realtime_factor`` (Δt / (median tick + median step)), ``solvers``
+{median, p99} (controller only, the default solver, wall clock), ``tick_cpu_us`` (the same in
+process CPU time: what the tick costs when the shared machine preempts it), ``split_us`` {part: {median, p99}},
+``step_us`` {median, p99}, ``realtime_factor`` (Δt / (median tick + median step)); the arm QP
+runs every 10th tick (``arm.qp_every``), so its split median is ~0 and its p99 is its cost; ``solvers``
 {name: {median, p99, distribution_median}}. With the optional extra ``bench`` (``pin-pink``)
 installed, Pink's ``solve_ik`` on the same URDF (five fingertip frame tasks + posture) is timed too;
 otherwise it is skipped with a message. The machine is shared: figures vary between runs.
@@ -47,21 +49,24 @@ def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
                                         float(value(e.control, "knife_press.damping")), link=link, offset=off)
     T = (ticks + warmup) * e.plant.dt
     e.operator.reference = knife_reference(e.p0, e.R0, T, 0.012, 0.01)
-    tick, step = [], []
+    tick, step, cpu = [], [], []
     split = {k: [] for k in ("model", "distribution", "arm_qp", "rest")}
     for k in range(ticks + warmup):
         r = e.plant.read()
+        c0 = time.process_time_ns()
         t0 = time.perf_counter_ns()
         cmd = e.controller.tick(r)
         t1 = time.perf_counter_ns()
+        c1 = time.process_time_ns()
         e.plant.apply(cmd)
         t2 = time.perf_counter_ns()
         if k >= warmup:
             tick.append((t1 - t0) / 1e3)
+            cpu.append((c1 - c0) / 1e3)
             step.append((t2 - t1) / 1e3)
             for key, v in e.controller.rec.split_ns.items():
                 split[key].append(v / 1e3)
-    return {"tick": tick, "step": step, "split": split, "dt": e.plant.dt}
+    return {"tick": tick, "step": step, "split": split, "dt": e.plant.dt, "cpu": cpu}
 
 
 def _pink(ticks: int) -> dict | str:
@@ -105,7 +110,7 @@ def run(args) -> dict:
     r = res[main]
     tick, step = _stats(r["tick"]), _stats(r["step"])
     out = {"solver": main, "ticks": args.ticks,
-           "tick_us": tick, "split_us": {k: _stats(v) for k, v in r["split"].items()}, "step_us": step,
+           "tick_us": tick, "tick_cpu_us": _stats(r["cpu"]), "split_us": {k: _stats(v) for k, v in r["split"].items()}, "step_us": step,
            "realtime_factor": r["dt"] * 1e6 / (tick["median"] + step["median"]),
            "solvers": {s: dict(_stats(v["tick"]), distribution_median=float(np.median(v["split"]["distribution"])),
                                arm_qp_median=float(np.median(v["split"]["arm_qp"]))) for s, v in res.items()},

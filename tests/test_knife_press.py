@@ -78,3 +78,24 @@ def test_bad_input_exit_2_nothing_written(tmp_path, hiro_cli, args, word):
     if word != "invalid choice":
         assert len(r.stderr.strip().splitlines()) == 1
     assert not out.exists() and not out.with_suffix(".json").exists()
+
+
+def test_report_pngs(runs, tmp_path):
+    from hiro.analyses.control_report import write_report
+
+    out = write_report(tmp_path / "rep", runs[True], "knife-press")
+    for name in ("forces.png", "pi.png", "tracking.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and (out / name).stat().st_size > 5000
+    import json
+    assert json.loads((out / "metrics.json").read_text())["metrics"]["force_peak_N"] == runs[True].metrics["force_peak_N"]
+    from hiro.errors import OutputExistsError
+    with pytest.raises(OutputExistsError):
+        write_report(tmp_path / "rep", runs[True], "knife-press")
+
+
+def test_osqp_gives_the_same_run_as_daqp():
+    fs = ["thumb", "index", "ring"]
+    a = knife_press(1.0, seed=4, fingers=fs, solver="daqp")
+    b = knife_press(1.0, seed=4, fingers=fs, solver="osqp")
+    for s in a.log.fd:
+        assert np.max(np.abs(a.log.fd[s] - b.log.fd[s])) < 2e-3
