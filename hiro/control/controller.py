@@ -130,6 +130,7 @@ class Controller:
         self.held_idx = np.concatenate(model.fdofs)
         self._loss = np.zeros(n, int)
         self._ticks = 0
+        self._all_active = True
         self._pis = None
         self.events: list[dict] = []
         self.rec = TickRecord()
@@ -163,10 +164,14 @@ class Controller:
         # 3. distribution over the held contacts
         f_d = np.zeros((m.n, 3))
         act = self.active
-        rows = np.repeat(act, 3)
-        res = self._distribution_for(act).solve(m.D_tool[rows], F_d, m.pull_dirs[act]) if act.any() else None
-        if res is not None:
-            f_d[act] = res.f_C.reshape(-1, 3)
+        if self._all_active:
+            res = self.distribution.solve(m.D_tool, F_d, m.pull_dirs)
+            f_d[:] = res.f_C.reshape(-1, 3)
+        else:
+            rows = np.repeat(act, 3)
+            res = self._distribution_for(act).solve(m.D_tool[rows], F_d, m.pull_dirs[act]) if act.any() else None
+            if res is not None:
+                f_d[act] = res.f_C.reshape(-1, 3)
         t2 = time.perf_counter_ns()
         # 4. fingers, eq. (25)
         dq, q = r.dq, r.q
@@ -224,12 +229,15 @@ class Controller:
         return Command(tau, mode)
 
     def _check_loss(self, t, f_meas, f_d, at_limit):
-        cmd = np.linalg.norm(f_d, axis=1)
-        got = np.linalg.norm(f_meas, axis=1)
-        lost = self.active & ~at_limit & (cmd > 0.1) & (got < self.cfg.loss_force)
+        cmd2 = np.einsum("ij,ij->i", f_d, f_d)
+        got2 = np.einsum("ij,ij->i", f_meas, f_meas)
+        lost = self.active & ~at_limit & (cmd2 > 0.01) & (got2 < self.cfg.loss_force ** 2)
+        if not lost.any() and not self._loss.any():
+            return
         self._loss = np.where(lost, self._loss + 1, 0)
         for i in np.flatnonzero(self._loss >= 30):
             self.active[i] = False
+            self._all_active = False
             self.fingers.reset(i)
             f = self.m.fingers[i]
             self.events.append({"t": round(float(t), 6), "kind": "contact_lost_detected", "finger": f,

@@ -34,6 +34,7 @@ The solver (``solver``, one of :data:`hiro.control.qp.SOLVERS`) is called throug
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -125,9 +126,14 @@ class ForceDistribution:
         if D.shape != (3 * n, m) or F.shape != (m,) or U.shape != (n, 3):
             raise DistributionError(f"force distribution: expected D_tool ({3 * n}, {m}), F_desired ({m},), pull_dirs ({n}, 3); "
                                     f"got {D.shape}, {F.shape}, {U.shape}")
-        if not (np.all(np.isfinite(D)) and np.all(np.isfinite(F)) and np.all(np.isfinite(U))):
+        if not math.isfinite(float(D.sum() + F.sum() + U.sum())):   # one sum: NaN or inf anywhere shows
             raise DistributionError("force distribution: D_tool, F_desired and pull_dirs must be finite")
         return D, F, U
+
+    def _inside(self, f: np.ndarray, tol: float) -> bool:
+        """The rows as set up for this tick (octahedron, magnets) and the box, in one product."""
+        r = self.C @ f
+        return bool((r <= self.u + tol).all() and (r >= self.l - tol).all() and (np.abs(f) <= self.ub + tol).all())
 
     def satisfies_limits(self, f_C: np.ndarray, pull_dirs: np.ndarray, tol: float = TOL) -> bool:
         """True when f_C is inside the polytope and below every magnet's pull-off force."""
@@ -150,7 +156,7 @@ class ForceDistribution:
             f = sol.x
             r = D.T @ f - F
             scale = 1.0 + np.max(np.abs(F))
-            if np.max(np.abs(r)) <= 1e-4 * scale and self.satisfies_limits(f, U, 1e-4 * scale):
+            if np.max(np.abs(r)) <= 1e-4 * scale and self._inside(f, 1e-4 * scale):
                 return DistributionResult(f, True, r)
         # least-squares-closest feasible forces
         H = 2.0 * (D @ D.T) + EPS_LS * self.H

@@ -49,9 +49,14 @@ class ControlModel:
         self.ndof = sk.getNumDofs()
         self.names = [sk.getDof(i).getName() for i in range(self.ndof)]
         self.arm = np.array([sk.getDof(j).getIndexInSkeleton() for j in ARM_JOINTS])
+        self.arm_slice = slice(int(self.arm[0]), int(self.arm[0]) + 6) if np.array_equal(
+            self.arm, np.arange(self.arm[0], self.arm[0] + 6)) else self.arm
         self.fdofs = [self.hand.dofs[f] for f in self.fingers]
         self.free = [f for f in FINGERS if f not in self.fingers]
         self.fidx = np.array(self.fdofs)                       # (n, 3) dof indices of the held fingers
+        # contiguous dof ranges read as views (the URDF lists each finger's three joints in a row)
+        self.fslices = [slice(int(i[0]), int(i[0]) + 3) if np.array_equal(i, np.arange(i[0], i[0] + 3)) else i
+                        for i in self.fdofs]
         self.lower = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(self.ndof)])
         self.upper = np.array([sk.getDof(i).getPositionUpperLimit() for i in range(self.ndof)])
         self.effort = np.array([sk.getDof(i).getForceUpperLimit() for i in range(self.ndof)])
@@ -78,6 +83,7 @@ class ControlModel:
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
         self.fk_residual = 0.0
+        self._points: dict = {}
         # rigid tool: the sphere centres in the tool frame, for a closed-form (Kabsch) registration
         self.rigid = self.k == 0
         self.P_tool = np.array([tool_c for tool_c in (self.tool.contact_in_tool(c) for c in self.contacts)])
@@ -106,15 +112,15 @@ class ControlModel:
             self.R_ws_held[i] = Rs @ self.R_sensor_seat[i].T
             self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
             J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
-            idx = self.fdofs[i]
-            self.Jw[i] = J[3:, idx]
-            self.Zw[i] = J[:3, idx]
-            self.JA[i] = J[3:, self.arm]
+            sl = self.fslices[i]
+            self.Jw[i] = J[3:, sl]
+            self.Zw[i] = J[:3, sl]
+            self.JA[i] = J[3:, self.arm_slice]
         self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
-            self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
+            self._T_wt = T_wt
         elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
@@ -144,6 +150,17 @@ class ControlModel:
         body = self.tool.skel.getBodyNode(link)
         T = body.getWorldTransform()
         return T.rotation() @ np.asarray(offset, float) + T.translation()
+
+    def point_world_and_map(self, link: str, offset) -> tuple[np.ndarray, np.ndarray]:
+        """(point_world, point_map) in one read (body handles cached)."""
+        key = (link, tuple(np.asarray(offset, float)))
+        got = self._points.get(key)
+        if got is None:
+            got = self._points[key] = (self.tool.skel.getBodyNode(link), np.asarray(offset, float))
+        body, off = got
+        T = body.getWorldTransform()
+        p = T.rotation() @ off + T.translation()
+        return p, self.tool.skel.getLinearJacobian(body, off, WORLD) @ self._S
 
     def point_map(self, link: str, offset) -> np.ndarray:
         """D_p (3×(6+k), world rows): ᵂṗ = D_p v_tool for a point of a tool link."""

@@ -121,15 +121,20 @@ class _Daqp:
         self.sense = np.zeros(n + m, dtype=np.int32)
         self.sense[n:n + n_eq] = 5
         self.ready = False
+        self._lb = self._ub = self._l = self._u = None
 
     def solve(self, H, g, A, b, C, l, u, lb, ub):
         n, ne = self.n, self.n_eq
         self.M[:ne] = A
         self.M[ne:] = C
-        self.bu[:n], self.bl[:n] = _fin(ub), _fin(lb)
+        if lb is not self._lb or ub is not self._ub:      # the same (unchanged) arrays: no refill
+            self.bu[:n], self.bl[:n] = _fin(ub), _fin(lb)
+            self._lb, self._ub = lb, ub
         self.bu[n:n + ne] = b
         self.bl[n:n + ne] = b
-        self.bu[n + ne:], self.bl[n + ne:] = _fin(u), _fin(l)
+        if l is not self._l or u is not self._u:
+            self.bu[n + ne:], self.bl[n + ne:] = _fin(u), _fin(l)
+            self._l, self._u = l, u
         H = np.ascontiguousarray(H, float)
         g = np.ascontiguousarray(g, float)
         if not self.ready:

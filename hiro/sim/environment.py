@@ -54,8 +54,7 @@ class PenaltySurface:
         self.depth = 0.0
 
     def generalized_force(self, model, t: float) -> np.ndarray:
-        p = model.point_world(self.link, self.offset)
-        Dp = model.point_map(self.link, self.offset)
+        p, Dp = model.point_world_and_map(self.link, self.offset)
         v = Dp @ model.v_tool
         n = self.normal
         self.depth = float((self.point - p) @ n)
