@@ -11,7 +11,8 @@ process CPU time: what the tick costs when the shared machine preempts it), ``sp
 ``step_us`` {median, p99}, ``realtime_factor`` (Δt / (median tick + median step)); the arm QP
 runs every 10th tick (``arm.qp_every``), so its split median is ~0 and its p99 is its cost; ``solvers``
 {name: {median, p99, distribution_median}}. With the optional extra ``bench`` (``pin-pink``)
-installed, Pink's ``solve_ik`` on the same URDF (five fingertip frame tasks + posture) is timed too;
+installed, Pink's ``solve_ik`` on the same URDF (five fingertip frame tasks + posture, and with three
+manipulability tasks on the held seats) is timed too, with its ratio to our tick;
 otherwise it is skipped with a message. The machine is shared: figures vary between runs.
 """
 
@@ -89,12 +90,18 @@ def _pink(ticks: int) -> dict | str:
         t.set_target_from_configuration(cfg)
     post = PostureTask(cost=1e-3)
     post.set_target(q)
-    out = []
-    for _ in range(ticks):
-        t0 = time.perf_counter_ns()
-        solve_ik(cfg, tasks + [post], 1e-3, solver="daqp")
-        out.append((time.perf_counter_ns() - t0) / 1e3)
-    return _stats(out)
+    from pink.tasks import ManipulabilityTask
+
+    manip = [ManipulabilityTask(f"{f}_seat", model, cost=1e-3, mask="position") for f in FINGERS[:3]]
+    res = {}
+    for name, tl in (("frame_tasks", tasks + [post]), ("with_3_manipulability_tasks", tasks + [post] + manip)):
+        out = []
+        for _ in range(ticks):
+            t0 = time.perf_counter_ns()
+            solve_ik(cfg, tl, 1e-3, solver="daqp")
+            out.append((time.perf_counter_ns() - t0) / 1e3)
+        res[name] = _stats(out)
+    return res
 
 
 def run(args) -> dict:
@@ -118,5 +125,5 @@ def run(args) -> dict:
     pk = _pink(min(args.ticks, 500))
     out["pink_solve_ik_us"] = pk
     if isinstance(pk, dict):
-        out["pink_ratio_to_tick"] = pk["median"] / tick["median"]
+        out["pink_ratio_to_tick"] = {k: v["median"] / tick["median"] for k, v in pk.items()}
     return out
