@@ -64,6 +64,7 @@ class ControllerConfig:
     beta: float
     gamma: float
     qp_every: int = 10            # the arm QP runs every qp_every-th tick (it moves the arm slowly)
+    damping_highpass_hz: float = 0.0   # K3 acts on q̇ minus its low-pass at this cut-off (0: on q̇)
     use_arm_qp: bool = True
     solver: str = DEFAULT_SOLVER
 
@@ -78,7 +79,7 @@ class ControllerConfig:
                   v("arm.bandwidth"), v("arm.damping_ratio"), v("arm.qp_gamma"), v("arm.v_max"),
                   np.radians(v("arm.limit_margin_deg")), float(value(P, "performance_index.alpha")),
                   float(value(P, "performance_index.beta")), float(value(P, "performance_index.gamma")),
-                  int(v("arm.qp_every")))
+                  int(v("arm.qp_every")), v("finger.damping_highpass_hz"))
         for k, val in over.items():
             setattr(cfg, k, val)
         check_solver(cfg.solver)
@@ -131,6 +132,9 @@ class Controller:
         self._loss = np.zeros(n, int)
         self._ticks = 0
         self._all_active = True
+        fc = config.damping_highpass_hz
+        self.damp_hp = None if not fc else 1.0 - np.exp(-2 * np.pi * fc * dt)
+        self._dq_lp = np.zeros((n, 3))
         self._pis = None
         self.events: list[dict] = []
         self.rec = TickRecord()
@@ -180,6 +184,12 @@ class Controller:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm]
         dqF = dqF + np.linalg.solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
+        if self.damp_hp is not None:
+            # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
+            # the operator's slow motion is not resisted (near a finger singularity K3 q̇ maps to a
+            # Cartesian damping K3/σ² of hundreds of N s/m)
+            self._dq_lp += self.damp_hp * (dqF - self._dq_lp)
+            dqF = dqF - self._dq_lp
         gF = m.g[self.held_idx].reshape(m.n, 3)
         tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, act)
         tau = np.zeros(m.ndof)
