@@ -3,7 +3,7 @@
 
 Row k of the log: t_k, the readings at t_k (``q``, ``dq``, ``f``), the command computed from them
 and held from t_k to t_k+1 (``tau``, the torque the plant applied after its effort clip), ``qd``
-(the arm's q_Ad; a joint held at its limit: its hold target), ``fd`` (the desired force of each
+(the arm's q_Ad; a joint held at its limit or an unused finger: its hold target; empty while a joint is under its force law), ``fd`` (the desired force of each
 held finger, rotated into its sensor frame), and extra columns: ``pi``, ``w_a``, ``w_q`` (the
 performance index of the held fingers over time), ``feasible`` (1/0: the distribution QP met
 the equality within the limits), ``loop_error_mm`` (plant truth), ``F_env:x|y|z`` and
@@ -93,7 +93,7 @@ def run_loop(plant, controller, duration: float, *, operator=None, scene=None, p
         nm = m.tool.skel.getDof(6 + j).getName()
         extra[f"tau_env:{nm}"] = TENV[:, j]
         extra[f"tau_felt:{nm}"] = TFELT[:, j]
-    qd = {nm: QD[:, i] for i, nm in enumerate(names) if np.all(np.isfinite(QD[:, i]))}
+    qd = {nm: QD[:, i] for i, nm in enumerate(names) if np.any(np.isfinite(QD[:, i]))}  # empty while not commanded
     log = Log(t=T, q={nm: Q[:, i] for i, nm in enumerate(names)}, dq={nm: V[:, i] for i, nm in enumerate(names)},
               tau={nm: TAU[:, i] for i, nm in enumerate(names)}, qd=qd,
               f={f"{f}_sensor": F[:, j] for j, f in enumerate(FINGERS)},

@@ -99,3 +99,25 @@ def test_osqp_gives_the_same_run_as_daqp():
     b = knife_press(1.0, seed=4, fingers=fs, solver="osqp")
     for s in a.log.fd:
         assert np.max(np.abs(a.log.fd[s] - b.log.fd[s])) < 2e-3
+
+
+def test_long_slide_needs_the_arm_qp_and_limits_switch_to_position_control():
+    """A 30 mm slide (three times the default, ten times the connection analysis's working box):
+    with the arm QP the fingers stay well conditioned and the force is tracked; with the arm held
+    the flexion joints reach their limits and switch to position control (spec §5.1)."""
+    fs = ["thumb", "index", "ring"]
+    on = knife_press(5.0, 0, arm_qp=True, slide=0.03, fingers=fs)
+    off = knife_press(5.0, 0, arm_qp=False, slide=0.03, fingers=fs)
+    print(f"30 mm slide: arm QP {100 * on.metrics['force_rms_ratio']:.1f} % (PI min {on.metrics['pi_min']:.3f}), "
+          f"held arm {100 * off.metrics['force_rms_ratio']:.1f} % (PI min {off.metrics['pi_min']:.3f}, "
+          f"{off.metrics['position_mode_ticks']} ticks with a joint in position control)")
+    assert on.metrics["force_rms_ratio"] < 0.15 and on.metrics["pi_min"] > 0.55
+    assert on.metrics["position_mode_ticks"] == 0
+    assert off.metrics["position_mode_ticks"] > 100 and off.metrics["pi_min"] < 0.0
+    qd = off.log.qd  # a joint in position control logs its hold target, empty otherwise
+    j3 = [f"{f}_j3" for f in fs if f"{f}_j3" in qd]
+    assert j3
+    for j in j3:
+        got = np.isfinite(qd[j])
+        assert got.any() and not got[0]           # commanded only once at the limit
+        assert np.all(qd[j][got] >= 0.0)          # the hold target is inside the range (j3 lower limit 0)
