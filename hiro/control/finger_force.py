@@ -11,7 +11,10 @@ Stability bounds measured with the loops closed (``shared/notes/control.md``), c
 construction: K1 < 1 (through rigid ball joints the sensor sees the commanded force one tick later,
 so the force error is multiplied by −K1 each tick), K3 < 2 λ_min(finger inertia)/Δt (explicit
 damping; ``k3_bound``). The integral is clamped at ±``i_limit`` [N] per component (anti-windup);
-it is frozen on a joint held in position mode and reset when a contact is lost.
+it is reset when a contact is lost. The controller passes as q̇ the contact's motion in the world
+(q̇_F + J⁻¹J_A q̇_A) minus its 2 Hz low-pass (``finger.damping_highpass_hz``): K3 then damps the
+fast motions the explicit-damping bound is about and not the operator's slow motion, which near
+a finger singularity K3 q̇ would resist with a Cartesian damping K3/σ².
 """
 
 from __future__ import annotations
