@@ -49,11 +49,16 @@ class LimitSwitch:
         self.side = np.zeros(self.lower.shape, np.int8)   # −1 lower, +1 upper
         self.q_hold = np.zeros(self.lower.shape)
         self.switches = 0
+        self._lo, self._hi = self.lower + margin, self.upper - margin
+        self._any_held = False
+        self._none = np.zeros(self.lower.shape, bool)
 
     def update(self, q: np.ndarray, tau_law: np.ndarray) -> np.ndarray:
         """The joints in position mode this tick (bool), given q and the torque their own law
         would apply. ``q_hold`` holds their targets."""
-        lo, hi = self.lower + self.margin, self.upper - self.margin
+        lo, hi = self._lo, self._hi
+        if not self._any_held and (q >= lo).all() and (q <= hi).all():
+            return self._none.copy()          # the common case: nothing near a limit, nothing held
         enter_lo = ~self.held & (q < lo)
         enter_hi = ~self.held & (q > hi)
         self.held |= enter_lo | enter_hi
@@ -66,4 +71,5 @@ class LimitSwitch:
         leave = self.held & (inward | inside)
         self.held &= ~leave
         self.side[leave] = 0
+        self._any_held = bool(self.held.any())
         return self.held.copy()

@@ -93,6 +93,8 @@ class ControlModel:
                 for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
         self.R_ws_held = np.zeros((self.n, 3, 3))
+        self._Rs = np.zeros((self.n, 3, 3))
+        self._R_seat_sensor = np.ascontiguousarray(np.swapaxes(self.R_sensor_seat, 1, 2))
         self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
         self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
         self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
@@ -103,19 +105,21 @@ class ControlModel:
         sk, hand, tool = self.robot, self.hand, self.tool
         sk.setPositions(q)
         sk.setVelocities(dq)
-        hand.refresh_base()
+        Tb = hand.base.getWorldTransform().matrix()
+        hand.T_wb, hand.R_wb, hand.p_wb = Tb, Tb[:3, :3], Tb[:3, 3]     # what Hand.refresh_base does
         self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
+        Rs = self._Rs
         for i, seat in enumerate(self.seat_bodies):
-            T = seat.getWorldTransform()
-            Rs = T.rotation()
-            self.seat_w[i] = T.translation()
-            self.R_ws_held[i] = Rs @ self.R_sensor_seat[i].T
-            self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
+            M = seat.getWorldTransform().matrix()
+            Rs[i] = M[:3, :3]
+            self.seat_w[i] = M[:3, 3]
             J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
             sl = self.fslices[i]
             self.Jw[i] = J[3:, sl]
             self.Zw[i] = J[:3, sl]
             self.JA[i] = J[3:, self.arm_slice]
+        np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
+        self.pull_dirs[:] = -(Rs[:, :, 0] @ self.R_wb)
         self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv)
