@@ -14,7 +14,9 @@ Each tick (:meth:`Controller.tick`, readings in, :class:`hiro.interface.Command`
    hold their posture;
 5. **arm** (eqs. 26-27): PI and its analytic gradient (:mod:`~hiro.control.tasks`), the arm QP
    (:class:`~hiro.control.arm_qp.ArmQP`) gives q̇_Ad, q_Ad += q̇_Ad Δt (off with ``use_arm_qp =
-   False``: q_Ad stays), τ_A = K4(q_Ad − q_A) + K5(q̇_Ad − q̇_A) + g_A + Σ J_i,Aᵀ f_di;
+   False``: q_Ad stays), τ_A = K4(q_Ad − q_A) + K5(q̇_Ad − q̇_A) + g_A + Σ J_i,Aᵀ f_di. The PI, its
+   gradient and the QP run every ``qp_every``-th tick (10: 100 Hz; the arm moves slowly, its limits
+   are checked over the whole interval); q_Ad is integrated every tick; the force loop is 1 kHz;
 6. **limit switching** (:class:`~hiro.control.limits.LimitSwitch`) on every finger and arm joint;
 7. **friction compensation** (optional, :class:`~hiro.control.friction.FrictionCompensation`).
 
@@ -61,6 +63,8 @@ class ControllerConfig:
     alpha: float
     beta: float
     gamma: float
+    qp_every: int = 10            # the arm QP runs every qp_every-th tick (it moves the arm slowly)
+    damping_highpass_hz: float = 0.0   # K3 acts on q̇ minus its low-pass at this cut-off (0: on q̇)
     use_arm_qp: bool = True
     solver: str = DEFAULT_SOLVER
 
@@ -74,7 +78,8 @@ class ControllerConfig:
                   v("finger.hold_bandwidth"), np.radians(v("finger.limit_margin_deg")), v("finger.contact_loss_force"),
                   v("arm.bandwidth"), v("arm.damping_ratio"), v("arm.qp_gamma"), v("arm.v_max"),
                   np.radians(v("arm.limit_margin_deg")), float(value(P, "performance_index.alpha")),
-                  float(value(P, "performance_index.beta")), float(value(P, "performance_index.gamma")))
+                  float(value(P, "performance_index.beta")), float(value(P, "performance_index.gamma")),
+                  int(v("arm.qp_every")), v("finger.damping_highpass_hz"))
         for k, val in over.items():
             setattr(cfg, k, val)
         check_solver(cfg.solver)
@@ -125,6 +130,12 @@ class Controller:
         self.free_idx = np.concatenate([model.hand.dofs[f] for f in model.free]) if model.free else np.zeros(0, int)
         self.held_idx = np.concatenate(model.fdofs)
         self._loss = np.zeros(n, int)
+        self._ticks = 0
+        self._all_active = True
+        fc = config.damping_highpass_hz
+        self.damp_hp = None if not fc else 1.0 - np.exp(-2 * np.pi * fc * dt)
+        self._dq_lp = np.zeros((n, 3))
+        self._pis = None
         self.events: list[dict] = []
         self.rec = TickRecord()
         self.revolute = [j.kind == "revolute" for j in model.spec.joints]
@@ -157,10 +168,14 @@ class Controller:
         # 3. distribution over the held contacts
         f_d = np.zeros((m.n, 3))
         act = self.active
-        rows = np.repeat(act, 3)
-        res = self._distribution_for(act).solve(m.D_tool[rows], F_d, m.pull_dirs[act]) if act.any() else None
-        if res is not None:
-            f_d[act] = res.f_C.reshape(-1, 3)
+        if self._all_active:
+            res = self.distribution.solve(m.D_tool, F_d, m.pull_dirs)
+            f_d[:] = res.f_C.reshape(-1, 3)
+        else:
+            rows = np.repeat(act, 3)
+            res = self._distribution_for(act).solve(m.D_tool[rows], F_d, m.pull_dirs[act]) if act.any() else None
+            if res is not None:
+                f_d[act] = res.f_C.reshape(-1, 3)
         t2 = time.perf_counter_ns()
         # 4. fingers, eq. (25)
         dq, q = r.dq, r.q
@@ -169,15 +184,26 @@ class Controller:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm]
         dqF = dqF + np.linalg.solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
+        if self.damp_hp is not None:
+            # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
+            # the operator's slow motion is not resisted (near a finger singularity K3 q̇ maps to a
+            # Cartesian damping K3/σ² of hundreds of N s/m)
+            self._dq_lp += self.damp_hp * (dqF - self._dq_lp)
+            dqF = dqF - self._dq_lp
         gF = m.g[self.held_idx].reshape(m.n, 3)
         tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, act)
         tau = np.zeros(m.ndof)
         tau[self.held_idx] = tauF.ravel()
         # 5. arm, eqs. (26)-(27)
         t3 = time.perf_counter_ns()
-        pis = pi_gradient(m, cfg.alpha, cfg.beta, cfg.gamma, self.revolute)
+        if self._ticks % cfg.qp_every == 0 or self._pis is None:
+            self._pis = pis = pi_gradient(m, cfg.alpha, cfg.beta, cfg.gamma, self.revolute)
+            if cfg.use_arm_qp:
+                # one QP step covers the qp_every ticks until the next one
+                self.v_Ad = self.arm_qp.solve(self.q_Ad, pis.grad, horizon=cfg.qp_every)
+        pis = self._pis
+        self._ticks += 1
         if cfg.use_arm_qp:
-            self.v_Ad = self.arm_qp.solve(self.q_Ad, pis.grad)
             self.q_Ad = self.q_Ad + self.v_Ad * self.dt
         else:
             self.v_Ad = np.zeros(6)
@@ -213,12 +239,15 @@ class Controller:
         return Command(tau, mode)
 
     def _check_loss(self, t, f_meas, f_d, at_limit):
-        cmd = np.linalg.norm(f_d, axis=1)
-        got = np.linalg.norm(f_meas, axis=1)
-        lost = self.active & ~at_limit & (cmd > 0.1) & (got < self.cfg.loss_force)
+        cmd2 = np.einsum("ij,ij->i", f_d, f_d)
+        got2 = np.einsum("ij,ij->i", f_meas, f_meas)
+        lost = self.active & ~at_limit & (cmd2 > 0.01) & (got2 < self.cfg.loss_force ** 2)
+        if not lost.any() and not self._loss.any():
+            return
         self._loss = np.where(lost, self._loss + 1, 0)
         for i in np.flatnonzero(self._loss >= 30):
             self.active[i] = False
+            self._all_active = False
             self.fingers.reset(i)
             f = self.m.fingers[i]
             self.events.append({"t": round(float(t), 6), "kind": "contact_lost_detected", "finger": f,

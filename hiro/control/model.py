@@ -2,8 +2,8 @@
 
 :class:`ControlModel` is built once from the URDFs (through :func:`hiro.assembly.assemble`, whose
 world is never stepped) and updated each tick from the readings only (:meth:`update`): joint
-angles → the tool pose by closed-chain forward kinematics (Kabsch for a rigid tool, Gauss-Newton
-on eqs. 17-18 with joints), then, in a fixed order into preallocated arrays, everything the tick
+angles → the tool pose by closed-chain forward kinematics (for a rigid tool held at three
+spheres the frame the three seats span, Kabsch for more, Gauss-Newton on eqs. 17-18 with joints), then, in a fixed order into preallocated arrays, everything the tick
 needs:
 
 * ``R_wb`` (3×3), Σ_b in the world; ``D_tool`` (3n×(6+k)) in Σ_b (eqs. 12/23);
@@ -49,9 +49,14 @@ class ControlModel:
         self.ndof = sk.getNumDofs()
         self.names = [sk.getDof(i).getName() for i in range(self.ndof)]
         self.arm = np.array([sk.getDof(j).getIndexInSkeleton() for j in ARM_JOINTS])
+        self.arm_slice = slice(int(self.arm[0]), int(self.arm[0]) + 6) if np.array_equal(
+            self.arm, np.arange(self.arm[0], self.arm[0] + 6)) else self.arm
         self.fdofs = [self.hand.dofs[f] for f in self.fingers]
         self.free = [f for f in FINGERS if f not in self.fingers]
         self.fidx = np.array(self.fdofs)                       # (n, 3) dof indices of the held fingers
+        # contiguous dof ranges read as views (the URDF lists each finger's three joints in a row)
+        self.fslices = [slice(int(i[0]), int(i[0]) + 3) if np.array_equal(i, np.arange(i[0], i[0] + 3)) else i
+                        for i in self.fdofs]
         self.lower = np.array([sk.getDof(i).getPositionLowerLimit() for i in range(self.ndof)])
         self.upper = np.array([sk.getDof(i).getPositionUpperLimit() for i in range(self.ndof)])
         self.effort = np.array([sk.getDof(i).getForceUpperLimit() for i in range(self.ndof)])
@@ -78,6 +83,7 @@ class ControlModel:
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
         self.fk_residual = 0.0
+        self._points: dict = {}
         # rigid tool: the sphere centres in the tool frame, for a closed-form (Kabsch) registration
         self.rigid = self.k == 0
         self.P_tool = np.array([tool_c for tool_c in (self.tool.contact_in_tool(c) for c in self.contacts)])
@@ -87,6 +93,9 @@ class ControlModel:
                 for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
         self.R_ws_held = np.zeros((self.n, 3, 3))
+        self._Rs = np.zeros((self.n, 3, 3))
+        self._R_seat_sensor = np.ascontiguousarray(np.swapaxes(self.R_sensor_seat, 1, 2))
+        self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
         self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
         self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
 
@@ -96,21 +105,27 @@ class ControlModel:
         sk, hand, tool = self.robot, self.hand, self.tool
         sk.setPositions(q)
         sk.setVelocities(dq)
-        hand.refresh_base()
+        Tb = hand.base.getWorldTransform().matrix()
+        hand.T_wb, hand.R_wb, hand.p_wb = Tb, Tb[:3, :3], Tb[:3, 3]     # what Hand.refresh_base does
         self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
+        Rs = self._Rs
         for i, seat in enumerate(self.seat_bodies):
-            T = seat.getWorldTransform()
-            Rs = T.rotation()
-            self.seat_w[i] = T.translation()
-            self.R_ws_held[i] = Rs @ self.R_sensor_seat[i].T
-            self.pull_dirs[i] = -(self.R_wb.T @ Rs[:, 0])
+            M = seat.getWorldTransform().matrix()
+            Rs[i] = M[:3, :3]
+            self.seat_w[i] = M[:3, 3]
             J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
-            idx = self.fdofs[i]
-            self.Jw[i] = J[3:, idx]
-            self.Zw[i] = J[:3, idx]
-            self.JA[i] = J[3:, self.arm]
+            sl = self.fslices[i]
+            self.Jw[i] = J[3:, sl]
+            self.Zw[i] = J[:3, sl]
+            self.JA[i] = J[3:, self.arm_slice]
+        np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
+        self.pull_dirs[:] = -(Rs[:, :, 0] @ self.R_wb)
         self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
-        if self.rigid and self.n >= 3:
+        if self.rigid and self.n == 3:
+            T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv)
+            tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
+            self._T_wt = T_wt
+        elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
             self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
@@ -140,6 +155,17 @@ class ControlModel:
         T = body.getWorldTransform()
         return T.rotation() @ np.asarray(offset, float) + T.translation()
 
+    def point_world_and_map(self, link: str, offset) -> tuple[np.ndarray, np.ndarray]:
+        """(point_world, point_map) in one read (body handles cached)."""
+        key = (link, tuple(np.asarray(offset, float)))
+        got = self._points.get(key)
+        if got is None:
+            got = self._points[key] = (self.tool.skel.getBodyNode(link), np.asarray(offset, float))
+        body, off = got
+        T = body.getWorldTransform()
+        p = T.rotation() @ off + T.translation()
+        return p, self.tool.skel.getLinearJacobian(body, off, WORLD) @ self._S
+
     def point_map(self, link: str, offset) -> np.ndarray:
         """D_p (3×(6+k), world rows): ᵂṗ = D_p v_tool for a point of a tool link."""
         body = self.tool.skel.getBodyNode(link)
@@ -156,5 +182,26 @@ class ControlModel:
         return self.tool.root.getWorldTransform().matrix().copy()
 
 
-def sk_lin(skel, body) -> np.ndarray:
-    return skel.getLinearJacobian(body, WORLD)
+def _frame(P: np.ndarray) -> np.ndarray:
+    """An orthonormal frame (3×3, columns) from three points: x along p₂ − p₁, z normal to the plane."""
+    a, b = P[1] - P[0], P[2] - P[0]
+    x = a / np.sqrt(a @ a)
+    z = _cross(a, b)
+    z = z / np.sqrt(z @ z)
+    return np.column_stack([x, _cross(z, x), z])
+
+
+def _cross(a, b) -> np.ndarray:
+    """a × b for 3-vectors (np.cross costs ~20 µs per call here)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray) -> np.ndarray:
+    """ᵂT_tool (4×4) of a rigid tool from its three sphere centres: R = F_w F_toolᵀ (the frames the
+    three points span in each), t from the centroids. Exact when the loops are closed (the seats on
+    the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise)."""
+    R = _frame(P_world) @ F_tool_inv
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = P_world.mean(0) - R @ P_tool.mean(0)
+    return T
