@@ -27,6 +27,7 @@ from scipy.linalg import block_diag
 
 from hiro import rotations
 from hiro.errors import UnknownFingerError
+from hiro.fastsolve import solve
 from hiro.rotations import skew
 from hiro.robot import FINGERS, finger_joints
 
@@ -162,7 +163,7 @@ class ToolKinematics:
         A[0:3, 3:6] = R
         A[3:6, 0:3] = R
         S = np.zeros((self.n, self.n))
-        S[:6, :6] = np.linalg.solve(Jr, A)
+        S[:6, :6] = solve(Jr, A)
         if self.k:
             S[6:, 6:] = np.eye(self.k)
         return S

@@ -40,6 +40,7 @@ from hiro.control.friction import FrictionCompensation
 from hiro.control.limits import LimitSwitch, hold_gains, hold_torque
 from hiro.control.qp import DEFAULT_SOLVER, check_solver
 from hiro.control.tasks import pi_gradient
+from hiro.fastsolve import solve
 from hiro.interface import POSITION, TORQUE, Command, Readings
 from hiro.params import load_params, params_dir, value
 from hiro.robot import FINGERS
@@ -183,7 +184,7 @@ class Controller:
         # damp the contacts' motion in the world, not the fingers' motion relative to a moving hand:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm]
-        dqF = dqF + np.linalg.solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
+        dqF = dqF + solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
         if self.damp_hp is not None:
             # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
             # the operator's slow motion is not resisted (near a finger singularity K3 q̇ maps to a

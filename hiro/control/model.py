@@ -24,6 +24,7 @@ import dartpy as dart
 import numpy as np
 
 from hiro.assembly import assemble
+from hiro.fastsolve import solve
 from hiro.kinematics import kabsch, tool_forward_kinematics
 from hiro.params import load_params, value
 from hiro.robot import ARM_JOINTS, FINGERS
@@ -140,7 +141,7 @@ class ControlModel:
         self.Q_grav[:] = -(S.T @ np.asarray(tool.skel.getGravityForces()))
         Jcf_qd = np.einsum("nij,nj->ni", self.Jc, dq[self.fidx]).ravel()
         D = self.D_tool
-        self.v_tool[:] = np.linalg.solve(D.T @ D, D.T @ Jcf_qd)
+        self.v_tool[:] = solve(D.T @ D, D.T @ Jcf_qd)
         self._S = S
 
     def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hiro.fastsolve import solve
 from hiro.performance import log_abs_det_gradient, normalise_w_a, scale_vector, w_q, w_q_gradient
 
 
@@ -46,7 +47,7 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     q = model.robot.getPositions()
     J, Z, JA = model.Jw, model.Zw, model.JA
     detJ = float(np.prod(np.abs(np.linalg.det(J / model.L))))
-    dqdA = -np.linalg.solve(J, JA)                                   # (n, 3, 6)
+    dqdA = -solve(J, JA)                                   # (n, 3, 6)
     glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
     qF = q[model.fidx]
     wq = float(np.sum(w_q(qF, model.flo, model.fhi, gamma)))
