@@ -20,6 +20,8 @@ needs:
 
 from __future__ import annotations
 
+import math
+
 import dartpy as dart
 import numpy as np
 
@@ -97,6 +99,7 @@ class ControlModel:
         self._Rs = np.zeros((self.n, 3, 3))
         self._R_seat_sensor = np.ascontiguousarray(np.swapaxes(self.R_sensor_seat, 1, 2))
         self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
+        self._P_tool_mean = self.P_tool.mean(0)
         self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
         self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
 
@@ -123,7 +126,7 @@ class ControlModel:
         self.pull_dirs[:] = -(Rs[:, :, 0] @ self.R_wb)
         self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
         if self.rigid and self.n == 3:
-            T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv)
+            T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
             self._T_wt = T_wt
         elif self.rigid and self.n > 3:
@@ -184,25 +187,29 @@ class ControlModel:
 
 
 def _frame(P: np.ndarray) -> np.ndarray:
-    """An orthonormal frame (3×3, columns) from three points: x along p₂ − p₁, z normal to the plane."""
-    a, b = P[1] - P[0], P[2] - P[0]
-    x = a / np.sqrt(a @ a)
-    z = _cross(a, b)
-    z = z / np.sqrt(z @ z)
-    return np.column_stack([x, _cross(z, x), z])
+    """An orthonormal frame (3×3, columns) from three points: x along p₂ − p₁, z normal to the plane.
+
+    In Python floats (a handful of numpy calls on 3-vectors cost more than the arithmetic)."""
+    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = P.tolist()
+    ax, ay, az = p1x - p0x, p1y - p0y, p1z - p0z
+    bx, by, bz = p2x - p0x, p2y - p0y, p2z - p0z
+    na = math.sqrt(ax * ax + ay * ay + az * az)
+    xx, xy, xz = ax / na, ay / na, az / na
+    zx, zy, zz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    nz = math.sqrt(zx * zx + zy * zy + zz * zz)
+    zx, zy, zz = zx / nz, zy / nz, zz / nz
+    yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx
+    return np.array([[xx, yx, zx], [xy, yy, zy], [xz, yz, zz]])
 
 
-def _cross(a, b) -> np.ndarray:
-    """a × b for 3-vectors (np.cross costs ~20 µs per call here)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray) -> np.ndarray:
+def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray, P_tool_mean: np.ndarray | None = None) -> np.ndarray:
     """ᵂT_tool (4×4) of a rigid tool from its three sphere centres: R = F_w F_toolᵀ (the frames the
     three points span in each), t from the centroids. Exact when the loops are closed (the seats on
-    the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise)."""
+    the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise).
+    ``P_tool_mean``: P_tool's centroid if the caller keeps it (it is constant)."""
     R = _frame(P_world) @ F_tool_inv
     T = np.eye(4)
     T[:3, :3] = R
-    T[:3, 3] = P_world.mean(0) - R @ P_tool.mean(0)
+    c = P_tool.mean(0) if P_tool_mean is None else P_tool_mean
+    T[:3, 3] = (P_world[0] + P_world[1] + P_world[2]) / 3.0 - R @ c
     return T
