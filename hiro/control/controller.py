@@ -144,6 +144,8 @@ class Controller:
         self.tool_k = np.array([sk.getDof(6 + j).getSpringStiffness() for j in range(model.k)])
         self.tool_rest = np.array([sk.getDof(6 + j).getRestPosition() for j in range(model.k)])
         self._sidx = np.array([FINGERS.index(f) for f in model.fingers])
+        self._mode0 = np.full(model.ndof, TORQUE, np.int8)
+        self._loss_any = False
 
     def _distribution_for(self, active: np.ndarray) -> ForceDistribution:
         key = tuple(bool(a) for a in active)
@@ -192,7 +194,7 @@ class Controller:
             self._dq_lp += self.damp_hp * (dqF - self._dq_lp)
             dqF = dqF - self._dq_lp
         gF = m.g[self.held_idx].reshape(m.n, 3)
-        tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, act)
+        tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, None if self._all_active else act)
         tau = np.zeros(m.ndof)
         tau[self.held_idx] = tauF.ravel()
         # 5. arm, eqs. (26)-(27)
@@ -220,7 +222,7 @@ class Controller:
         # 6. limit switching on the held fingers and the arm
         held = self.switch.update(q, tau)
         held[fi] = False
-        mode = np.full(m.ndof, TORQUE, np.int8)
+        mode = self._mode0.copy()
         if held.any():
             h = np.flatnonzero(held)
             tau[h] = hold_torque(q[h], dq[h], self.switch.q_hold[h], self.Kh[h], self.Ch[h], m.g[h])
@@ -230,7 +232,7 @@ class Controller:
         if self.friction is not None:
             tau += self.friction.torque(q, dq, m.ndof) * (mode == TORQUE)
         # contact loss, from the readings only
-        self._check_loss(r.t, f_meas, f_d, held[m.fidx].any(axis=1))
+        self._check_loss(r.t, f_meas, f_d, held)
         t5 = time.perf_counter_ns()
         rec.F_env, rec.F_d, rec.f_d, rec.f_meas = F_env, F_d, f_d, f_meas
         rec.feasible = True if res is None else res.feasible
@@ -239,10 +241,14 @@ class Controller:
         rec.split_ns = {"model": t1 - t0, "distribution": t2 - t1, "arm_qp": t4 - t3, "rest": (t3 - t2) + (t5 - t4)}
         return Command(tau, mode)
 
-    def _check_loss(self, t, f_meas, f_d, at_limit):
-        cmd2 = np.einsum("ij,ij->i", f_d, f_d)
+    def _check_loss(self, t, f_meas, f_d, held):
         got2 = np.einsum("ij,ij->i", f_meas, f_meas)
-        lost = self.active & ~at_limit & (cmd2 > 0.01) & (got2 < self.cfg.loss_force ** 2)
+        low = got2 < self.cfg.loss_force ** 2
+        if not self._loss_any and not low.any():
+            return      # every finger reads a force: nothing lost, no count running
+        at_limit = held[self.m.fidx].any(axis=1)
+        cmd2 = np.einsum("ij,ij->i", f_d, f_d)
+        lost = self.active & ~at_limit & (cmd2 > 0.01) & low
         if not lost.any() and not self._loss.any():
             return
         self._loss = np.where(lost, self._loss + 1, 0)
@@ -258,3 +264,4 @@ class Controller:
             self.q_posture[idx] = self.m.robot.getPositions()[idx]
             self.free_idx = np.concatenate([self.free_idx, idx]).astype(int)
             self._loss[i] = 0
+        self._loss_any = bool(self._loss.any())

@@ -73,7 +73,7 @@ class FingerForceControl:
         if active is not None:
             e = e * active[:, None]
         self.integral += G.K2 * self.dt * e
-        np.clip(self.integral, -G.i_limit, G.i_limit, out=self.integral)
+        np.minimum(np.maximum(self.integral, -G.i_limit, out=self.integral), G.i_limit, out=self.integral)   # np.clip, cheaper
         F = f_d + G.K1 * e + self.integral
         if active is not None:
             F = F * active[:, None]

@@ -50,6 +50,7 @@ class LimitSwitch:
         self.q_hold = np.zeros(self.lower.shape)
         self.switches = 0
         self._lo, self._hi = self.lower + margin, self.upper - margin
+        self._lo_l, self._hi_l = self._lo.tolist(), self._hi.tolist()
         self._any_held = False
         self._none = np.zeros(self.lower.shape, bool)
 
@@ -59,17 +60,24 @@ class LimitSwitch:
         lo, hi = self._lo, self._hi
         if not self._any_held and (q >= lo).all() and (q <= hi).all():
             return self._none.copy()          # the common case: nothing near a limit, nothing held
-        enter_lo = ~self.held & (q < lo)
-        enter_hi = ~self.held & (q > hi)
-        self.held |= enter_lo | enter_hi
-        self.side[enter_lo], self.side[enter_hi] = -1, 1
-        self.q_hold[enter_lo], self.q_hold[enter_hi] = lo[enter_lo], hi[enter_hi]
-        self.switches += int(enter_lo.sum() + enter_hi.sum())
-        # back to the law when it pushes inward, or once well inside
-        inward = ((self.side < 0) & (tau_law > 0)) | ((self.side > 0) & (tau_law < 0))
-        inside = ((self.side < 0) & (q > lo + self.release)) | ((self.side > 0) & (q < hi - self.release))
-        leave = self.held & (inward | inside)
-        self.held &= ~leave
-        self.side[leave] = 0
-        self._any_held = bool(self.held.any())
-        return self.held.copy()
+        below, above = q < lo, q > hi
+        if ((below | above) & ~self.held).any():
+            enter_lo = ~self.held & below
+            enter_hi = ~self.held & above
+            self.held |= enter_lo | enter_hi
+            self.side[enter_lo], self.side[enter_hi] = -1, 1
+            self.q_hold[enter_lo], self.q_hold[enter_hi] = lo[enter_lo], hi[enter_hi]
+            self.switches += int(enter_lo.sum() + enter_hi.sum())
+        # back to the law when it pushes inward, or once well inside (a loop over the few held
+        # joints in Python floats: the same comparisons as the vectorised form, cheaper for 1-3 joints)
+        held, side, rel = self.held, self.side, self.release
+        any_held = False
+        for i in np.flatnonzero(held).tolist():
+            s, t, qi = int(side[i]), float(tau_law[i]), float(q[i])
+            if (s < 0 and (t > 0 or qi > self._lo_l[i] + rel)) or (s > 0 and (t < 0 or qi < self._hi_l[i] - rel)):
+                held[i] = False
+                side[i] = 0
+            else:
+                any_held = True
+        self._any_held = any_held
+        return held.copy()

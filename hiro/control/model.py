@@ -161,13 +161,14 @@ class ControlModel:
 
     def point_world_and_map(self, link: str, offset) -> tuple[np.ndarray, np.ndarray]:
         """(point_world, point_map) in one read (body handles cached)."""
-        key = (link, tuple(np.asarray(offset, float)))
+        off = np.asarray(offset, float)
+        key = (link, off.tobytes())
         got = self._points.get(key)
         if got is None:
-            got = self._points[key] = (self.tool.skel.getBodyNode(link), np.asarray(offset, float))
+            got = self._points[key] = (self.tool.skel.getBodyNode(link), off.copy())
         body, off = got
-        T = body.getWorldTransform()
-        p = T.rotation() @ off + T.translation()
+        T = body.getWorldTransform().matrix()
+        p = T[:3, :3] @ off + T[:3, 3]
         return p, self.tool.skel.getLinearJacobian(body, off, WORLD) @ self._S
 
     def point_map(self, link: str, offset) -> np.ndarray:
