@@ -78,9 +78,17 @@ class ControlModel:
         self.Zw = np.zeros((n, 3, 3))
         self.JA = np.zeros((n, 3, 6))
         self.pull_dirs = np.zeros((n, 3))
-        self.seat_w = np.zeros((n, 3))
+        self._Ms = np.zeros((n, 4, 4))                          # seat world transforms
+        self.seat_w = self._Ms[:, :3, 3]                        # views into them
+        self._Jall = np.zeros((n, 6, self.ndof))                # seat world Jacobians, rows [ω; v]
+        self._gi = np.arange(n)[:, None, None]                  # gathers: (n, 3 rows, 3 finger dofs)
+        self._gv = np.arange(3, 6)[None, :, None]
+        self._gw = np.arange(0, 3)[None, :, None]
+        self._gc = self.fidx[:, None, :]
         self.D_tool = np.zeros((3 * n, self.n_tool))
         self.Q_grav = np.zeros(self.n_tool)
+        self._A = np.zeros((6, 6))
+        self._Sb = np.eye(self.n_tool)       # S: the joint block stays the identity
         self.v_tool = np.zeros(self.n_tool)
         self.g = np.zeros(self.ndof)
         self.R_wb = np.eye(3)
@@ -96,7 +104,7 @@ class ControlModel:
                 for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
         self.R_ws_held = np.zeros((self.n, 3, 3))
-        self._Rs = np.zeros((self.n, 3, 3))
+        self._Rs = self._Ms[:, :3, :3]
         self._R_seat_sensor = np.ascontiguousarray(np.swapaxes(self.R_sensor_seat, 1, 2))
         self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
         self._P_tool_mean = self.P_tool.mean(0)
@@ -112,19 +120,16 @@ class ControlModel:
         Tb = hand.base.getWorldTransform().matrix()
         hand.T_wb, hand.R_wb, hand.p_wb = Tb, Tb[:3, :3], Tb[:3, 3]     # what Hand.refresh_base does
         self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
-        Rs = self._Rs
-        for i, seat in enumerate(self.seat_bodies):
-            M = seat.getWorldTransform().matrix()
-            Rs[i] = M[:3, :3]
-            self.seat_w[i] = M[:3, 3]
-            J = sk.getJacobian(seat, WORLD)          # 6×21, rows [ω; v]
-            sl = self.fslices[i]
-            self.Jw[i] = J[3:, sl]
-            self.Zw[i] = J[:3, sl]
-            self.JA[i] = J[3:, self.arm_slice]
+        Rs, Ms, Jall = self._Rs, self._Ms, self._Jall
+        for i, seat in enumerate(self.seat_bodies):     # two DART reads per seat, sliced afterwards
+            Ms[i] = seat.getWorldTransform().matrix()
+            Jall[i] = sk.getJacobian(seat, WORLD)      # 6×21, rows [ω; v]
+        self.Jw[:] = Jall[self._gi, self._gv, self._gc]
+        self.Zw[:] = Jall[self._gi, self._gw, self._gc]
+        self.JA[:] = Jall[:, 3:, self.arm_slice]
         np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
         self.pull_dirs[:] = -(Rs[:, :, 0] @ self.R_wb)
-        self.Jc[:] = np.einsum("ji,njk->nik", self.R_wb, self.Jw)
+        np.matmul(self.R_wb.T, self.Jw, out=self.Jc)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
             tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
@@ -136,7 +141,11 @@ class ControlModel:
         else:
             fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
             self.fk_residual = fk.residual
-        S = tool._S()
+        # S as ToolKinematics._S computes it, in preallocated arrays
+        R, A, S = self.R_wb, self._A, self._Sb
+        A[0:3, 3:6] = R
+        A[3:6, 0:3] = R
+        S[:6, :6] = solve(tool.skel.getJacobian(tool.root, WORLD)[:, :6], A)
         RT = self.R_wb.T
         for i, body in enumerate(self.contact_bodies):
             self.D_tool[3 * i:3 * i + 3] = RT @ tool.skel.getLinearJacobian(body, WORLD) @ S
