@@ -60,17 +60,19 @@ class LimitSwitch:
         lo, hi = self._lo, self._hi
         if not self._any_held and (q >= lo).all() and (q <= hi).all():
             return self._none.copy()          # the common case: nothing near a limit, nothing held
-        below, above = q < lo, q > hi
-        if ((below | above) & ~self.held).any():
-            enter_lo = ~self.held & below
-            enter_hi = ~self.held & above
-            self.held |= enter_lo | enter_hi
-            self.side[enter_lo], self.side[enter_hi] = -1, 1
-            self.q_hold[enter_lo], self.q_hold[enter_hi] = lo[enter_lo], hi[enter_hi]
-            self.switches += int(enter_lo.sum() + enter_hi.sum())
-        # back to the law when it pushes inward, or once well inside (a loop over the few held
-        # joints in Python floats: the same comparisons as the vectorised form, cheaper for 1-3 joints)
         held, side, rel = self.held, self.side, self.release
+        below, above = q < lo, q > hi
+        # entering (a loop over the few joints concerned: cheaper than masks over all 21)
+        for i in np.flatnonzero((below | above) & ~held).tolist():
+            held[i] = True
+            if below[i]:
+                side[i], self.q_hold[i] = -1, lo[i]
+                self.switches += 1
+            if above[i]:
+                side[i], self.q_hold[i] = 1, hi[i]
+                self.switches += 1
+        # back to the law when it pushes inward, or once well inside (the same comparisons as the
+        # vectorised form, in Python floats over the held joints)
         any_held = False
         for i in np.flatnonzero(held).tolist():
             s, t, qi = int(side[i]), float(tau_law[i]), float(q[i])
