@@ -116,6 +116,8 @@ class ForceDistribution:
         self.qp_eq = DenseQP(3 * n, self.m, 5 * n, solver)
         self.qp_ls = DenseQP(3 * n, 0, 5 * n, solver)
         self.AT = np.zeros((self.m, 3 * n))
+        self._mag_r = np.repeat(4 * n + np.arange(n), 3)          # C[4n + i, 3i:3i+3] = u_i
+        self._mag_c = np.arange(3 * n)
         self._first = True
 
     def _check(self, D_tool, F_desired, pull_dirs):
@@ -147,16 +149,15 @@ class ForceDistribution:
         """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3)."""
         D, F, U = self._check(D_tool, F_desired, pull_dirs)
         n = self.n
-        for i in range(n):
-            self.C[4 * n + i, 3 * i:3 * i + 3] = U[i]
+        self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)
         self.AT[:] = D.T
         sol = self.qp_eq.solve(self.H if self._first else None, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
         self._first = False
         if sol.ok:
             f = sol.x
             r = D.T @ f - F
-            scale = 1.0 + np.max(np.abs(F))
-            if np.max(np.abs(r)) <= 1e-4 * scale and self._inside(f, 1e-4 * scale):
+            scale = 1.0 + np.abs(F).max()
+            if np.abs(r).max() <= 1e-4 * scale and self._inside(f, 1e-4 * scale):
                 return DistributionResult(f, True, r)
         # least-squares-closest feasible forces
         H = 2.0 * (D @ D.T) + EPS_LS * self.H

@@ -99,7 +99,7 @@ class DenseQP:
             x, ok, status = self._impl.solve(H, g, A, b, C, l, u, lb, ub)
         except ValueError as exc:  # quadprog: "constraints are inconsistent", "matrix G is not positive definite"
             x, ok, status = None, False, str(exc)
-        if x is None or not np.all(np.isfinite(x)):
+        if x is None or not np.isfinite(x).all():
             return QPSolution(self._zero.copy(), False, status if x is None else "non-finite")
         return QPSolution(np.asarray(x, float), ok, status)
 
