@@ -185,7 +185,7 @@ class Controller:
         dqF = dq[self.held_idx].reshape(m.n, 3)
         # damp the contacts' motion in the world, not the fingers' motion relative to a moving hand:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
-        dqA = dq[m.arm]
+        dqA = dq[m.arm_slice]          # a view when the arm's dofs are contiguous
         dqF = dqF + solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
         if self.damp_hp is not None:
             # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
@@ -213,7 +213,7 @@ class Controller:
         t4 = time.perf_counter_ns()
         fw = (m.R_wb @ f_d.T).T
         react = np.einsum("nji,nj->i", m.JA, fw)
-        a = m.arm
+        a = m.arm_slice
         tau[a] = self.K4 * (self.q_Ad - q[a]) + self.K5 * (self.v_Ad - dq[a]) + m.g[a] + react
         # unused fingers hold their posture
         fi = self.free_idx

@@ -110,6 +110,7 @@ class ControlModel:
         self._P_tool_mean = self.P_tool.mean(0)
         self.sensor_rows = np.array([FINGERS.index(f) for f in self.fingers])
         self.seat_m = np.array([self.seat_mass[f] for f in self.fingers])
+        self._seat_weight = self.seat_m[:, None] * self.gw     # (n, 3) [N], world
 
     # -- per tick
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
@@ -159,7 +160,7 @@ class ControlModel:
     def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:
         """Fingertip forces of the held fingers in Σ_b (n×3) from the sensor readings (5×3, sensor
         frames, FINGERS order): rotated, and the seat's weight that the sensor carries removed."""
-        fw = np.einsum("nij,nj->ni", self.R_ws_held, readings[self.sensor_rows]) + self.seat_m[:, None] * self.gw
+        fw = np.einsum("nij,nj->ni", self.R_ws_held, readings[self.sensor_rows]) + self._seat_weight
         return fw @ self.R_wb
 
     # -- points of the tool (for the virtual environment)
