@@ -86,6 +86,8 @@ class ControlModel:
         self._gw = np.arange(0, 3)[None, :, None]
         self._gc = self.fidx[:, None, :]
         self.D_tool = np.zeros((3 * n, self.n_tool))
+        self._D3 = self.D_tool.reshape(n, 3, self.n_tool)      # a view: D_tool's blocks
+        self._Jt = np.zeros((n, 3, self.n_tool))              # the contacts' world linear Jacobians
         self.Q_grav = np.zeros(self.n_tool)
         self._A = np.zeros((6, 6))
         self._Sb = np.eye(self.n_tool)       # S: the joint block stays the identity
@@ -147,12 +149,13 @@ class ControlModel:
         A[0:3, 3:6] = R
         A[3:6, 0:3] = R
         S[:6, :6] = solve(tool.skel.getJacobian(tool.root, WORLD)[:, :6], A)
-        RT = self.R_wb.T
+        Jt = self._Jt
         for i, body in enumerate(self.contact_bodies):
-            self.D_tool[3 * i:3 * i + 3] = RT @ tool.skel.getLinearJacobian(body, WORLD) @ S
+            Jt[i] = tool.skel.getLinearJacobian(body, WORLD)
+        np.matmul(np.matmul(self.R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
         self.g[:] = sk.getGravityForces()
         self.Q_grav[:] = -(S.T @ np.asarray(tool.skel.getGravityForces()))
-        Jcf_qd = np.einsum("nij,nj->ni", self.Jc, dq[self.fidx]).ravel()
+        Jcf_qd = np.matmul(self.Jc, dq[self.fidx][..., None]).ravel()
         D = self.D_tool
         self.v_tool[:] = solve(D.T @ D, D.T @ Jcf_qd)
         self._S = S
