@@ -37,12 +37,13 @@ class Magnets:
         self.hold_steps = hold_steps
         self._over = {f: 0 for f in asm.assignment}
         self.g = np.asarray(asm.world.getGravity(), float)
+        # per finger: the seat body and its weight [N, world] (constant)
+        self._seat = {f: (asm.hand.seat[f], asm.hand.seat[f].getMass() * self.g) for f in asm.hand.seat}
 
     def tensile(self, finger: str) -> float:
-        seat = self.asm.hand.seat[finger]
-        T = seat.getWorldTransform()
-        R = T.rotation()
-        f_w = R @ np.asarray(seat.getBodyForce())[3:6] + seat.getMass() * self.g
+        seat, weight = self._seat[finger]
+        R = seat.getWorldTransform().matrix()[:3, :3]
+        f_w = R @ seat.getBodyForce()[3:6] + weight
         return float(f_w @ (-R[:, 0]))
 
     def check(self, t: float) -> list[DetachEvent]:
