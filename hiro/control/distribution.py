@@ -103,9 +103,13 @@ class ForceDistribution:
         a = np.repeat(mf / np.sqrt(2.0), 3)
         self.lb, self.ub = -a, a.copy()
         # rows: 4 octahedral rows per contact, then one magnet row per contact
-        self.C = np.zeros((5 * n, 3 * n))
-        self.l = np.empty(5 * n)
-        self.u = np.empty(5 * n)
+        # C, l, u are views of [C; I], [l; -ub], [u; ub]: the check of a solution (``_inside``) is
+        # one product and two comparisons
+        self._Cx = np.zeros((8 * n, 3 * n))
+        self._Cx[5 * n:] = np.eye(3 * n)
+        self._hl, self._hu = np.empty(8 * n), np.empty(8 * n)
+        self._hl[5 * n:], self._hu[5 * n:] = -self.ub, self.ub
+        self.C, self.l, self.u = self._Cx[:5 * n], self._hl[:5 * n], self._hu[:5 * n]
         for i in range(n):
             self.C[4 * i:4 * i + 4, 3 * i:3 * i + 3] = _OCTA
             self.l[4 * i:4 * i + 4] = -np.sqrt(2.0) * mf[i]
@@ -134,8 +138,8 @@ class ForceDistribution:
 
     def _inside(self, f: np.ndarray, tol: float) -> bool:
         """The rows as set up for this tick (octahedron, magnets) and the box, in one product."""
-        r = self.C @ f
-        return bool((r <= self.u + tol).all() and (r >= self.l - tol).all() and (np.abs(f) <= self.ub + tol).all())
+        r = self._Cx @ f        # [C f; f]: |f| <= ub + tol is f <= ub + tol and f >= −ub − tol
+        return bool((r <= self._hu + tol).all() and (r >= self._hl - tol).all())
 
     def satisfies_limits(self, f_C: np.ndarray, pull_dirs: np.ndarray, tol: float = TOL) -> bool:
         """True when f_C is inside the polytope and below every magnet's pull-off force."""
