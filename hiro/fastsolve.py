@@ -1,10 +1,12 @@
-"""``solve(a, b)``: :func:`numpy.linalg.solve` without its per-call Python overhead (for 1 kHz loops).
+"""Small dense linear algebra for 1 kHz loops: :func:`numpy.linalg.solve`, ``inv``, ``det`` and
+``svd(compute_uv=False)`` without numpy.linalg's per-call Python overhead.
 
-The same LAPACK gufunc (``gesv``) that ``numpy.linalg.solve`` calls, with the same result bit for
-bit, minus the type checks and the ``errstate`` context (≈ 3 µs a call). A singular ``a`` gives a
-non-finite result here (with a RuntimeWarning from numpy); then ``numpy.linalg.solve`` is called and raises its usual ``LinAlgError``,
-so behaviour on bad input is unchanged. Shapes as ``numpy.linalg.solve``: a (..., m, m), b (..., m)
-or (..., m, k), float64 arrays.
+Each calls the same LAPACK gufunc that numpy.linalg calls, so the result is the same bit for bit,
+minus the type checks and the ``errstate`` context (≈ 3-5 µs a call). When the result is not
+finite (a singular matrix, an SVD that did not converge; numpy then also emits a RuntimeWarning)
+the numpy.linalg function is called instead and raises its usual ``LinAlgError`` (or returns what
+it returns), so behaviour on bad input is unchanged. Inputs: float64 arrays, shapes as numpy.linalg
+(a (..., m, m), b (..., m) or (..., m, k); svd of (..., r, c)).
 """
 
 from __future__ import annotations
@@ -16,6 +18,13 @@ from numpy.linalg import _umath_linalg
 
 _solve = _umath_linalg.solve
 _solve1 = _umath_linalg.solve1
+_inv = _umath_linalg.inv
+_det = _umath_linalg.det
+_svd = _umath_linalg.svd
+
+
+def _finite(x) -> bool:
+    return x is not None and math.isfinite(x.sum())
 
 
 def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -23,6 +32,29 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         x = _solve1(a, b, signature="dd->d") if b.ndim == a.ndim - 1 else _solve(a, b, signature="dd->d")
     except RuntimeWarning:   # warnings raised as errors (a singular a)
         x = None
-    if x is None or not math.isfinite(x.sum()):
-        return np.linalg.solve(a, b)
-    return x
+    return x if _finite(x) else np.linalg.solve(a, b)
+
+
+def inv(a: np.ndarray) -> np.ndarray:
+    try:
+        x = _inv(a, signature="d->d")
+    except RuntimeWarning:
+        x = None
+    return x if _finite(x) else np.linalg.inv(a)
+
+
+def det(a: np.ndarray) -> np.ndarray:
+    try:
+        x = _det(a, signature="d->d")
+    except RuntimeWarning:
+        x = None
+    return x if _finite(np.asarray(x)) else np.linalg.det(a)
+
+
+def singular_values(a: np.ndarray) -> np.ndarray:
+    """``numpy.linalg.svd(a, compute_uv=False)``."""
+    try:
+        x = _svd(a, signature="d->d")
+    except RuntimeWarning:
+        x = None
+    return x if _finite(x) else np.linalg.svd(a, compute_uv=False)

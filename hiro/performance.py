@@ -51,6 +51,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from hiro.fastsolve import inv as _fast_inv
+
 VARIANTS = ("A", "B", "C", "D", "E")
 DEFAULT_VARIANT = "E"
 
@@ -101,7 +103,7 @@ def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
     """
     J = np.asarray(J_lin, float)
     Z = np.asarray(J_ang, float)
-    Jinv = np.linalg.inv(J)
+    Jinv = _fast_inv(J)                          # np.linalg.inv, bit for bit
     a = np.swapaxes(Z, -1, -2)[..., _LO, :]      # (..., j, k, 3): ẑ_min(j,k)
     b = np.swapaxes(J, -1, -2)[..., _HI, :]      # (..., j, k, 3): J_max(j,k)
     dJ = np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],

@@ -79,6 +79,12 @@ class DenseQP:
         self.n, self.n_eq, self.n_in = int(n), int(n_eq), int(n_in)
         self._ready = False
         self._zero = np.zeros(self.n)
+        n_ = self.n
+        self._empty = {"A": np.zeros((0, n_)), "b": np.zeros(0), "C": np.zeros((0, n_)),
+                       "l": np.full(self.n_in, -math.inf), "u": np.full(self.n_in, math.inf),
+                       "lb": np.full(n_, -math.inf), "ub": np.full(n_, math.inf)}
+        for v in self._empty.values():
+            v.flags.writeable = False
         self._impl = {"daqp": _Daqp, "osqp": _Osqp, "quadprog": _Quadprog, "proxqp": _ProxQP}[solver](self.n, self.n_eq, self.n_in)
 
     def solve(self, H, g, A=None, b=None, C=None, l=None, u=None, lb=None, ub=None) -> QPSolution:
@@ -88,13 +94,14 @@ class DenseQP:
             H, self._impl.h_new = self._H, False
         else:
             self._H, self._impl.h_new = H, True
-        A = np.zeros((0, n)) if A is None else A
-        b = np.zeros(0) if b is None else b
-        C = np.zeros((0, n)) if C is None else C
-        l = np.full(self.n_in, -math.inf) if l is None else l
-        u = np.full(self.n_in, math.inf) if u is None else u
-        lb = np.full(n, -math.inf) if lb is None else lb
-        ub = np.full(n, math.inf) if ub is None else ub
+        e = self._empty        # absent parts: the same (never written) arrays every call
+        A = e["A"] if A is None else A
+        b = e["b"] if b is None else b
+        C = e["C"] if C is None else C
+        l = e["l"] if l is None else l
+        u = e["u"] if u is None else u
+        lb = e["lb"] if lb is None else lb
+        ub = e["ub"] if ub is None else ub
         try:
             x, ok, status = self._impl.solve(H, g, A, b, C, l, u, lb, ub)
         except ValueError as exc:  # quadprog: "constraints are inconsistent", "matrix G is not positive definite"
@@ -105,7 +112,7 @@ class DenseQP:
 
 
 def _fin(v):
-    return np.clip(v, -BIG, BIG)
+    return np.minimum(np.maximum(v, -BIG), BIG)     # np.clip(v, -BIG, BIG), cheaper
 
 
 class _Daqp:

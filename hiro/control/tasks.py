@@ -23,8 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.fastsolve import solve
+from hiro.fastsolve import det, singular_values, solve
 from hiro.performance import log_abs_det_gradient, normalise_w_a, scale_vector, w_q, w_q_gradient
+
+
+_SCALE: dict = {}   # scale_vector per (n_tool, revolute joints, L): constant, kept
 
 
 @dataclass
@@ -41,12 +44,15 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     """PI and its analytic gradient over the arm joints at the model's current state."""
     n = model.n
     rev = [True] * model.k if revolute is None else revolute
-    s = scale_vector(model.n_tool, rev, model.L)
+    key = (model.n_tool, tuple(rev), model.L)
+    s = _SCALE.get(key)
+    if s is None:
+        s = _SCALE[key] = scale_vector(*key)
     Dh = model.D_tool * s
-    grasp = float(np.prod(np.linalg.svd(Dh, compute_uv=False)))
+    grasp = float(np.prod(singular_values(Dh)))
     q = model.robot.getPositions()
     J, Z, JA = model.Jw, model.Zw, model.JA
-    detJ = float(np.prod(np.abs(np.linalg.det(J / model.L))))
+    detJ = float(np.prod(np.abs(det(J / model.L))))
     dqdA = -solve(J, JA)                                   # (n, 3, 6)
     glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
     qF = q[model.fidx]
