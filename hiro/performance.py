@@ -90,6 +90,9 @@ def w_q_gradient(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: flo
 
 _LO = np.array([[min(j, k) for k in range(3)] for j in range(3)])
 _HI = np.array([[max(j, k) for k in range(3)] for j in range(3)])
+_P1, _P2 = np.array([1, 2, 0]), np.array([2, 0, 1])            # the cross product's index cycles
+_LO_P1 = _LO_P2 = _LO[:, :, None]
+_HI_P1 = _HI_P2 = _HI[:, :, None]
 
 
 def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
@@ -104,11 +107,10 @@ def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
     J = np.asarray(J_lin, float)
     Z = np.asarray(J_ang, float)
     Jinv = _fast_inv(J)                          # np.linalg.inv, bit for bit
-    a = np.swapaxes(Z, -1, -2)[..., _LO, :]      # (..., j, k, 3): ẑ_min(j,k)
-    b = np.swapaxes(J, -1, -2)[..., _HI, :]      # (..., j, k, 3): J_max(j,k)
-    dJ = np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                   a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                   a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)   # (..., j, k, m) = ∂J[m,k]/∂q_j
+    Zt, Jt = np.swapaxes(Z, -1, -2), np.swapaxes(J, -1, -2)   # (..., k, 3): columns as rows
+    # a × b = a[1 2 0] b[2 0 1] − a[2 0 1] b[1 2 0], a = ẑ_min(j,k), b = J_max(j,k), gathered at once
+    dJ = np.ascontiguousarray(Zt[..., _LO_P1, _P1] * Jt[..., _HI_P2, _P2] - Zt[..., _LO_P2, _P2] * Jt[..., _HI_P1, _P1])
+    # (..., j, k, m) = ∂J[m,k]/∂q_j
     # tr(J⁻¹ ∂J_j) = Σ_k Σ_m Jinv[k, m] ∂J[m, k]
     return np.einsum("...km,...jkm->...j", Jinv, dJ)
 
