@@ -77,4 +77,4 @@ class FingerForceControl:
         F = f_d + G.K1 * e + self.integral
         if active is not None:
             F = F * active[:, None]
-        return np.einsum("nji,nj->ni", Jc, F) - G.K3 * dq + grav
+        return np.matmul(F[:, None, :], Jc)[:, 0] - G.K3 * dq + grav     # J_Fiᵀ F_i per finger

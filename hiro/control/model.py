@@ -163,7 +163,7 @@ class ControlModel:
     def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:
         """Fingertip forces of the held fingers in Σ_b (n×3) from the sensor readings (5×3, sensor
         frames, FINGERS order): rotated, and the seat's weight that the sensor carries removed."""
-        fw = np.einsum("nij,nj->ni", self.R_ws_held, readings[self.sensor_rows]) + self._seat_weight
+        fw = np.matmul(self.R_ws_held, readings[self.sensor_rows][..., None])[..., 0] + self._seat_weight
         return fw @ self.R_wb
 
     # -- points of the tool (for the virtual environment)
