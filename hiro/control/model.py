@@ -222,8 +222,11 @@ def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray, P_too
     the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise).
     ``P_tool_mean``: P_tool's centroid if the caller keeps it (it is constant)."""
     R = _frame(P_world) @ F_tool_inv
-    T = np.eye(4)
+    T = _EYE4.copy()
     T[:3, :3] = R
     c = P_tool.mean(0) if P_tool_mean is None else P_tool_mean
-    T[:3, 3] = (P_world[0] + P_world[1] + P_world[2]) / 3.0 - R @ c
+    np.subtract(np.add(np.add(P_world[0], P_world[1]), P_world[2]) / 3.0, R @ c, out=T[:3, 3])
     return T
+
+
+_EYE4 = np.eye(4)
