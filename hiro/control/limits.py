@@ -61,14 +61,16 @@ class LimitSwitch:
         if not self._any_held and (q >= lo).all() and (q <= hi).all():
             return self._none.copy()          # the common case: nothing near a limit, nothing held
         held, side, rel = self.held, self.side, self.release
-        below, above = q < lo, q > hi
-        # entering (a loop over the few joints concerned: cheaper than masks over all 21)
-        for i in np.flatnonzero((below | above) & ~held).tolist():
+        # entering (a loop over the few joints outside the margins: cheaper than masks over all 21)
+        for i in np.flatnonzero((q < lo) | (q > hi)).tolist():
+            if held[i]:
+                continue
             held[i] = True
-            if below[i]:
+            qi = float(q[i])
+            if qi < self._lo_l[i]:
                 side[i], self.q_hold[i] = -1, lo[i]
                 self.switches += 1
-            if above[i]:
+            if qi > self._hi_l[i]:
                 side[i], self.q_hold[i] = 1, hi[i]
                 self.switches += 1
         # back to the law when it pushes inward, or once well inside (the same comparisons as the
