@@ -54,6 +54,7 @@ class SimPlant:
         for i in range(self.ndof):
             sk.getDof(i).setDampingCoefficient(0.0)
         self.effort = np.array([sk.getDof(i).getForceUpperLimit() for i in range(self.ndof)])
+        self._neg_effort = -self.effort
         self.rng = np.random.default_rng(o.seed)
         self.sensor = SensorModel(P, self.rng, o.sensor_bias, o.sensor_noise)
         self.magnets = Magnets(asm, value(P, "magnet.pull_off_force") if o.pull_off is None else o.pull_off)
@@ -78,7 +79,7 @@ class SimPlant:
     def apply(self, cmd: Command) -> None:
         sk = self.robot
         dq = sk.getVelocities()
-        tau = np.clip(cmd.tau, -self.effort, self.effort)
+        tau = np.minimum(np.maximum(cmd.tau, self._neg_effort), self.effort)   # np.clip, cheaper
         self.tau_applied = tau
         q = sk.getPositions()
         for j, i in self._fr_idx:
