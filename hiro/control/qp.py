@@ -89,7 +89,6 @@ class DenseQP:
 
     def solve(self, H, g, A=None, b=None, C=None, l=None, u=None, lb=None, ub=None) -> QPSolution:
         """``H=None``: the Hessian of the previous call (not sent to the solver again)."""
-        n = self.n
         if H is None:
             H, self._impl.h_new = self._H, False
         else:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hiro.fastsolve import det, singular_values, solve
-from hiro.performance import log_abs_det_gradient, normalise_w_a, scale_vector, w_q, w_q_gradient
+from hiro.performance import log_abs_det_gradient, scale_vector, w_q, w_q_gradient
 
 
 _SCALE: dict = {}   # scale_vector per (n_tool, revolute joints, L): constant, kept
@@ -49,17 +49,17 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     if s is None:
         s = _SCALE[key] = scale_vector(*key)
     Dh = model.D_tool * s
-    grasp = float(np.prod(singular_values(Dh)))
+    grasp = float(singular_values(Dh).prod())
     q = model.robot.getPositions()
     J, Z, JA = model.Jw, model.Zw, model.JA
-    detJ = float(np.prod(np.abs(det(J / model.L))))
+    detJ = float(np.abs(det(J / model.L)).prod())
     dqdA = -solve(J, JA)                                   # (n, 3, 6)
     glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
     qF = q[model.fidx]
     wq = float(np.sum(w_q(qF, model.flo, model.fhi, gamma)))
     gwq = np.einsum("nj,njk->k", w_q_gradient(qF, model.flo, model.fhi, gamma), dqdA)
     d = model.n_tool + 3 * n
-    wab = float(normalise_w_a(grasp * detJ, d))
+    wab = float(np.power(np.maximum(grasp * detJ, 0.0), 1.0 / d))   # performance.normalise_w_a (a scalar: no errstate needed)
     g_wa = wab / d * glog
     grad = alpha * g_wa + beta * gwq
     return PIState(alpha * wab + beta * wq, wab, wq, grad, g_wa, gwq)
