@@ -31,11 +31,21 @@ import numpy as np
 from hiro.errors import HiroInputError
 from hiro.logfile import Log
 
+#: The two free-swing logs and the published M1 parameters carried with hiro (Apache-2.0, see
+#: ``data/bam-xl330/README.md`` and ``LICENSE`` there): kp 100 and kp 400 lift-and-drop.
+DATA = Path(__file__).resolve().parent / "data" / "bam-xl330"
+DROP_LOGS = ("2026-01-15_10h28m17.json", "2026-01-15_10h29m21.json")
+
 JOINT = "servo"
 #: Time after ``torque_enable`` goes false that is still the servo's switch-off transient [s]
 #: (the residual of the first ~0.1 s shows torque still acting); tau is unknown there.
 SWITCH_OFF_S = 0.1
 _KEYS = ("timestamp", "position", "speed", "goal_position", "torque_enable")
+
+
+def drop_logs() -> list[Path]:
+    """The two lift-and-drop BAM logs carried with hiro (kp 100, kp 400)."""
+    return [DATA / "logs" / n for n in DROP_LOGS]
 
 
 def import_bam(path: str | Path) -> Log:

@@ -7,7 +7,7 @@
 * ``--clean N`` (default 20) clean noisy logs: a *false positive* is any cause named.
 * ``--long S`` (default 60): a HIRO III log of S seconds at 1 kHz, 21 joints, 5 sensors, with a
   hidden effect, written to CSV and diagnosed from the file (read + diagnose wall time).
-* the BAM free swings, when ``shared/data/bam-xl330`` is beside the repository: held-out reduction
+* the BAM free swings (the two drop logs carried in ``hiro/analyses/data/bam-xl330``): held-out reduction
   (fit on one lift-and-drop log, held out on the other) and the fitted values.
 """
 
@@ -30,33 +30,17 @@ def add_arguments(p) -> None:
     p.add_argument("--quiet", action="store_true", help="no per-draw lines on stderr")
 
 
-def bam_dir() -> Path | None:
-    """``shared/data/bam-xl330`` beside the repository (or the machine's /work/shared), if present."""
-    here = Path(__file__).resolve().parent.parent
-    for cand in (here.parent / "shared" / "data" / "bam-xl330", Path("/work/shared/data/bam-xl330")):
-        if (cand / "logs").is_dir():
-            return cand
-    return None
-
-
 def bam_free_swings(tmp: Path) -> dict:
     """Diagnose the two lift-and-drop free swings (each held out against the other)."""
-    import json
-
-    from hiro.analyses.bam import import_bam
+    from hiro.analyses.bam import drop_logs, import_bam
     from hiro.analyses.diagnose import diagnose
     from hiro.logfile import write_log
 
-    d = bam_dir()
-    if d is None:
-        return {}
     drops = []
-    for f in sorted((d / "logs").glob("*.json")):
-        head = json.loads(f.read_text())
-        if head.get("trajectory") == "lift_and_drop":
-            p = tmp / f"{f.stem}.csv"
-            write_log(p, import_bam(f))
-            drops.append(p)
+    for f in drop_logs():
+        p = tmp / f"{f.stem}.csv"
+        write_log(p, import_bam(f))
+        drops.append(p)
     out = {}
     for a, b in ((drops[0], drops[1]), (drops[1], drops[0])):
         dg = diagnose(a, heldout=b)

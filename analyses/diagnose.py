@@ -52,6 +52,7 @@ import numpy as np
 
 from hiro.analyses.effects import BY_NAME, LIBRARY, Candidate, Context
 from hiro.analyses.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
+from hiro.errors import HiroInputError
 from hiro.logfile import Log, check_against_model, read_log
 
 FORMAT = "hiro-diagnosis/1"
@@ -93,7 +94,10 @@ class Cause:
     visible: np.ndarray | None = None
 
     def to_json(self) -> dict:
-        return {"effect": self.effect, "where": self.where, "params": self.params, "evidence": self.evidence,
+        from hiro.analyses.effects import param_unit
+
+        return {"effect": self.effect, "where": self.where, "params": self.params,
+                "units": {k: param_unit(self.effect, k) for k in self.params}, "evidence": self.evidence,
                 "gain": self.gain}
 
 
@@ -595,6 +599,11 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
             progress(f"reading held-out log {heldout}", progress_on)
             heldout = read_log(heldout)
         check_against_model(heldout, nominal.skel)
+        from hiro.analyses.replay import sidecar_gravity
+
+        if not np.allclose(sidecar_gravity(heldout), setup.gravity):
+            raise HiroInputError(f"{heldout.path}: gravity {list(sidecar_gravity(heldout))} differs from "
+                                 f"{log.path}'s {list(setup.gravity)}: one model cannot replay both")
         log, split_at = concat_logs(log, heldout)
     progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
     data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
@@ -670,7 +679,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
         gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols]}
     gain.update({"heldout_rms_before": b, "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0})
-    info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf), "t_split": data.t_split,
+    info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf),
+            "rows_log": int(len(log.t)), "rows_analysable": int(data.n_analysable), "max_rows_per_part": int(max_rows),
+            "t_split": data.t_split, "gravity": list(setup.gravity), "tool_pose": setup.tool_pose,
             "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
             "candidates": len(cands), "seconds": time.perf_counter() - t0,
             "filter": f"Savitzky-Golay cubic, window {sg_window(data.dt)} samples ({sg_window(data.dt) * data.dt:.3g} s)",

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from hiro.atomic import write_atomic
-from hiro.errors import OutputExistsError
+from hiro.errors import HiroInputError, OutputExistsError
 
 N_WORST = 4
 
@@ -68,12 +68,19 @@ def write_json(path: str | Path, diag, *, force: bool = False) -> Path:
 
 def summary_text(diag) -> str:
     """The human-readable summary (also printed by ``hiro diagnose``)."""
-    lines = [f"hiro diagnose: {diag.log}", f"model: {diag.model}   rows: {diag.info['rows_fit']} fit, "
-             f"{diag.info['rows_heldout']} held out ("
-             + (f"split at t = {diag.info['t_split']:.3f} s)" if math.isfinite(diag.info['t_split'])
+    info = diag.info
+    lines = [f"hiro diagnose: {diag.log}", f"model: {diag.model}   rows: {info['rows_fit']} fit, "
+             f"{info['rows_heldout']} held out ("
+             + (f"split at t = {info['t_split']:.3f} s)" if math.isfinite(info['t_split'])
                 else "alternating 0.5 s blocks)")
-             + (f", held-out log {diag.info['heldout_log']}" if diag.info.get("heldout_log") else ""),
-             f"filter: {diag.info['filter']}", "", "What the nominal model gets wrong (inverse dynamics, held-out RMS):"]
+             + (f", held-out log {info['heldout_log']}" if info.get("heldout_log") else "")]
+    if "rows_analysable" in info:
+        used = info["rows_fit"] + info["rows_heldout"]
+        lines.append(f"rows used: {used} of {info['rows_log']} in the log ({info['rows_analysable']} moving rows with "
+                     f"every torque known"
+                     + (f", evenly thinned to at most {info['max_rows_per_part']} per part)"
+                        if used < info["rows_analysable"] else ")"))
+    lines += [f"filter: {info['filter']}", "", "What the nominal model gets wrong (inverse dynamics, held-out RMS):"]
     tau = diag.nominal["tau"]
     ranked = sorted(tau, key=lambda j: -(tau[j]["heldout"] / tau[j]["noise"] if tau[j]["noise"] else 0))
     lines.append(f"  {'joint':<14} {'RMS [N m]':>11} {'noise':>10} {'ratio':>6}  strongest structure")
@@ -99,7 +106,7 @@ def summary_text(diag) -> str:
     else:
         lines.append("Causes:")
         for c in diag.causes:
-            ps = ", ".join(f"{k} = {v:.4g}" if isinstance(v, float) else f"{k} = {v}" for k, v in c.params.items())
+            ps = ", ".join(_with_unit(c.effect, k, v) for k, v in c.params.items())
             ev = c.evidence
             g = c.gain
             lines.append(f"  {c.effect} at {c.where}: {ps}")
@@ -115,6 +122,14 @@ def summary_text(diag) -> str:
               f"{g['heldout_rms_after']:.4g}, reduction {100 * g['reduction']:.1f} %",
               f"time: {diag.info['seconds']:.1f} s"]
     return "\n".join(lines) + "\n"
+
+
+def _with_unit(effect: str, name: str, value) -> str:
+    from hiro.analyses.effects import param_unit
+
+    u = param_unit(effect, name)
+    v = f"{value:.4g}" if isinstance(value, float) else f"{value}"
+    return f"{name} = {v}" + (f" {u}" if u and u != "1" else "")
 
 
 def _worst(diag, n=N_WORST) -> list[int]:
@@ -166,6 +181,7 @@ def plots(diag, folder: Path) -> list[str]:
         f = np.fft.rfftfreq(len(x), dt)
         ax.semilogy(f[1:], np.abs(np.fft.rfft(x))[1:] / len(x), label=names[i])
     ax.set_xlabel("frequency [Hz] (rows as sampled)"); ax.set_ylabel("|R(f)| [N m]"); ax.legend()
+    ax.set_title("Amplitude spectrum of the inverse-dynamics residual (fit part, nominal model, worst joints)")
     fig.tight_layout(); fig.savefig(folder / "spectrum.png", dpi=90); plt.close(fig); out.append("spectrum.png")
     # forward: error, and for a passive swing the trajectories themselves
     tn, en = S["f_nom"]; te, ee = S["f_ext"]
@@ -189,50 +205,132 @@ def plots(diag, folder: Path) -> list[str]:
             axes[1, 0].set_ylabel(f"q {names[j]} [deg]"); axes[1, 0].legend()
         axes[-1, 0].set_xlabel("t [s] (a held-out log is appended after the fit log)")
         fig.tight_layout(); fig.savefig(folder / "forward.png", dpi=90); plt.close(fig); out.append("forward.png")
-    # gain
-    fig, ax = plt.subplots(figsize=(8, 3))
-    sig = list(diag.nominal["tau"])
-    before = [diag.nominal["tau"][j]["heldout"] / diag.nominal["tau"][j]["noise"] for j in sig]
-    after = [diag.extended["tau"][j]["heldout"] / diag.nominal["tau"][j]["noise"] for j in sig]
-    x = np.arange(len(sig))
-    ax.bar(x - 0.2, before, 0.4, label="nominal"); ax.bar(x + 0.2, after, 0.4, label="extended")
-    ax.set_xticks(x); ax.set_xticklabels(sig, rotation=60, fontsize=7)
-    ax.set_ylabel("held-out τ RMS / noise"); ax.legend()
+    # gain: the bars are the headline signal per joint, in its unit, as the title says
     g = diag.gain
-    ax.set_title(f"Gain: held-out {g['signal']} RMS {g['heldout_rms_before']:.3g} → {g['heldout_rms_after']:.3g} "
-                 f"[{g['unit']}] ({100 * g['reduction']:.0f} %)")
+    sig_name = g["signal"]
+    block = {"q_forward": "q_forward", "tau": "tau"}[sig_name]
+    nom_s, ext_s = diag.nominal[block], diag.extended.get(block, {})
+    js = [j for j in (g.get("joints") or list(nom_s)) if j in nom_s and nom_s[j].get("heldout") is not None]
+    before = [nom_s[j]["heldout"] for j in js]
+    after = [(ext_s.get(j) or {}).get("heldout") or 0.0 for j in js]
+    fig, ax = plt.subplots(figsize=(8, 3.2))
+    x = np.arange(len(js))
+    ax.bar(x - 0.2, before, 0.4, label="nominal"); ax.bar(x + 0.2, after, 0.4, label="extended")
+    ax.set_xticks(x); ax.set_xticklabels(js, rotation=60 if len(js) > 4 else 0, fontsize=7)
+    what = "forward-simulated position error" if sig_name == "q_forward" else "inverse-dynamics torque residual"
+    ax.set_ylabel(f"held-out RMS [{g['unit']}]"); ax.legend()
+    ax.set_title(f"Gain, held-out {what} RMS [{g['unit']}]: {g['heldout_rms_before']:.3g} → "
+                 f"{g['heldout_rms_after']:.3g} ({100 * g['reduction']:.0f} %)", fontsize=9)
     fig.tight_layout(); fig.savefig(folder / "gain.png", dpi=90); plt.close(fig); out.append("gain.png")
     if S["s_nom"]:
-        fig, ax = plt.subplots(figsize=(9, 3))
-        for s, v in S["s_nom"].items():
-            ax.plot(t, np.linalg.norm(v, axis=1), ".", ms=1, label=f"{s} nominal")
-        for s, v in S["s_ext"].items():
-            ax.plot(t, np.linalg.norm(v, axis=1), ".", ms=1, label=f"{s} extended")
-        ax.set_xlabel("t [s]"); ax.set_ylabel("|F_implied − F_meas| [N]"); ax.legend(fontsize=6, ncol=2)
+        sens = list(S["s_nom"])
+        fig, axes = plt.subplots(len(sens), 1, figsize=(9, 1.8 + 1.6 * len(sens)), sharex=True, squeeze=False)
+        for ax, s in zip(axes[:, 0], sens):
+            ax.plot(t, np.linalg.norm(S["s_nom"][s], axis=1), ".", ms=1, label="nominal")
+            if s in S["s_ext"]:
+                ax.plot(t, np.linalg.norm(S["s_ext"][s], axis=1), ".", ms=1, label="extended")
+            ax.set_ylabel(f"{s}\n[N]", fontsize=8)
+        axes[0, 0].legend(fontsize=7, loc="upper right")
+        axes[-1, 0].set_xlabel("t [s]")
+        fig.suptitle("Sensors: |F_implied − F_meas| per sensor (model-implied minus measured force)")
         fig.tight_layout(); fig.savefig(folder / "sensors.png", dpi=90); plt.close(fig); out.append("sensors.png")
     return out
 
 
-def write_report(folder: str | Path, diag, *, force: bool = False) -> Path:
-    """Write the report folder atomically (module docstring)."""
+#: Every file a report folder can hold (what :func:`plots` and :func:`write_report` write).
+REPORT_FILES = frozenset({"summary.txt", "diagnosis.json", "residuals.png", "structure.png", "spectrum.png",
+                          "forward.png", "gain.png", "sensors.png"})
+
+
+def _is_previous_report(folder: Path) -> bool:
+    """A folder written by :func:`write_report`: only report files, and a ``hiro-diagnosis/1`` JSON."""
+    names = {p.name for p in folder.iterdir()}
+    if not names <= REPORT_FILES or "diagnosis.json" not in names:
+        return False
+    try:
+        doc = json.loads((folder / "diagnosis.json").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return False
+    return isinstance(doc, dict) and doc.get("format") == "hiro-diagnosis/1"
+
+
+def check_report_folder(folder: str | Path, *, force: bool = False, inputs=()) -> Path:
+    """Refuse (:class:`hiro.errors.HiroInputError`) a report folder whose writing could lose data,
+    before any work is done:
+
+    * the current folder or one of its ancestors (``--report .``), a folder holding an input,
+      a path that is a file (``--report file.json``), a missing parent folder;
+    * an existing folder that holds anything but a previous report (only :data:`REPORT_FILES`
+      and a ``hiro-diagnosis/1`` ``diagnosis.json``): a folder the diagnosis did not create is
+      never deleted; an empty folder is written into;
+    * a previous report without ``force`` (:class:`hiro.errors.OutputExistsError`).
+    """
     folder = Path(folder)
-    if folder.exists() and not force:
-        raise OutputExistsError(f"{folder}: exists already (use --force to overwrite)")
-    folder.parent.mkdir(parents=True, exist_ok=True)
+    arg = f"--report {folder}"
+    here = Path.cwd().resolve()
+    real = folder.resolve()
+    if real == here or real in here.parents or str(folder).strip() in ("", ".", ".."):
+        raise HiroInputError(f"{arg}: is the current folder or one of its parents; name a new folder for the report")
+    for src in inputs:
+        src = Path(src).resolve()
+        if real == src or real in src.parents:
+            raise HiroInputError(f"{arg}: holds the input {src.name}; name a new folder for the report")
+    if not real.parent.is_dir():
+        raise HiroInputError(f"{arg}: the parent folder {folder.parent} does not exist; create it first")
+    if folder.exists() or folder.is_symlink():
+        if not folder.is_dir() or folder.is_symlink():
+            raise HiroInputError(f"{arg}: exists and is not a folder (a report is a folder); name a new folder")
+        if any(folder.iterdir()):
+            if not _is_previous_report(folder):
+                raise HiroInputError(f"{arg}: the folder holds files that are not a previous hiro diagnose report; "
+                                     f"name a new or empty folder")
+            if not force:
+                raise OutputExistsError(f"{folder}: exists already (use --force to overwrite)")
+    return folder
+
+
+def write_report(folder: str | Path, diag, *, force: bool = False, inputs=()) -> Path:
+    """Write the report folder atomically (module docstring). An existing folder is replaced
+    only when it is a previous report and ``force`` is given; an empty folder is written into;
+    anything else is refused (:func:`check_report_folder`)."""
+    folder = check_report_folder(folder, force=force, inputs=inputs)
+    if folder.is_dir() and not any(folder.iterdir()):
+        # an empty folder the user made: fill it (each file renamed into place), never remove it
+        tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
+        try:
+            _fill(tmp, diag)
+            for p in sorted(tmp.iterdir()):
+                os.chmod(p, 0o644)
+                os.replace(p, folder / p.name)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return folder
     tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
     try:
-        (tmp / "summary.txt").write_text(summary_text(diag), encoding="utf-8")
-        (tmp / "diagnosis.json").write_text(diagnosis_json(diag), encoding="utf-8")
-        plots(diag, tmp)
+        _fill(tmp, diag)
         os.chmod(tmp, 0o755)
         if folder.exists():
             old = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.old."))
             os.replace(folder, old / "x")
-            os.replace(tmp, folder)
-            shutil.rmtree(old, ignore_errors=True)
+            try:
+                os.replace(tmp, folder)
+            except BaseException:
+                os.replace(old / "x", folder)  # put the previous report back
+                raise
+            # only a previous report (checked above) is removed
+            for p in (old / "x").iterdir():
+                p.unlink()
+            (old / "x").rmdir()
+            old.rmdir()
         else:
             os.replace(tmp, folder)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return folder
+
+
+def _fill(folder: Path, diag) -> None:
+    write_atomic(folder / "summary.txt", summary_text(diag))
+    write_atomic(folder / "diagnosis.json", diagnosis_json(diag))
+    plots(diag, folder)

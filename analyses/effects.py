@@ -116,6 +116,26 @@ def _cols_nonzero(phi: np.ndarray, rel: float = 1e-6) -> np.ndarray:
     return np.flatnonzero(mag > rel * max(mag.max(), 1e-300))
 
 
+#: Unit of each parameter name, per effect (revolute joints; a prismatic joint reads N for N·m
+#: and m for rad). ``1``: dimensionless.
+UNITS = {
+    "coulomb_friction": {"f_c": "N m"}, "viscous_friction": {"c": "N m s/rad"},
+    "stribeck_friction": {"f_c": "N m", "f_s": "N m", "v_s": "rad/s"},
+    "position_dependent_friction": {"f_0": "N m", "f_1": "N m/rad", "f_2": "N m/rad^2", "q_mean": "rad"},
+    "load_dependent_friction": {"mu": "1"}, "friction_asymmetry": {"f_pos": "N m", "f_neg": "N m"},
+    "torque_offset": {"tau_0": "N m"}, "position_dependent_torque": {"k": "N m/rad", "q_0": "rad"},
+    "armature": {"I_a": "kg m^2"}, "mass_error": {"scale": "1", "mass_nominal": "kg"},
+    "encoder_offset": {"delta": "rad"}, "backlash": {"b": "rad", "tau_eps": "N m"},
+    "transmission_compliance": {"k": "N m/rad"}, "time_delay": {"d": "s"},
+    "sensor_bias": {"b_x": "N", "b_y": "N", "b_z": "N"}, "sensor_scale": {"scale": "1"},
+}
+
+
+def param_unit(effect: str, name: str) -> str:
+    """The unit of parameter ``name`` of ``effect`` (:data:`UNITS`; ``""`` when unknown)."""
+    return UNITS.get(effect, {}).get(name, "")
+
+
 class EffectType:
     """Base class: ``name``, ``scope`` (joint / link / sensor), ``param_names``."""
 

@@ -77,6 +77,10 @@ def progress(msg: str, enabled: bool) -> None:
         print(f"  {msg}", file=sys.stderr, flush=True)
 
 
+#: Gravity when the sidecar has no ``gravity`` key [m/s²].
+GRAVITY = (0.0, 0.0, -9.81)
+
+
 @dataclass
 class Setup:
     """A model for replay: how to build the skeleton and where the sensors act."""
@@ -84,11 +88,64 @@ class Setup:
     name: str
     urdf: Path
     application: dict[str, str] = field(default_factory=dict)  # sensor link -> application link
+    gravity: tuple = GRAVITY  # world gravity [m/s²], the sidecar's ``gravity``
+    tool_pose: dict | None = None  # the sidecar's ``tool_pose`` (checked, reported; the tool acts through F)
 
     def skeleton(self):
         from hiro.model import load_skeleton
 
-        return load_skeleton(self.urdf)
+        sk = load_skeleton(self.urdf)
+        sk.setGravity(np.asarray(self.gravity, float))  # inverse dynamics uses the skeleton's gravity
+        return sk
+
+
+#: Largest accepted |gravity| [m/s²] (a typo like -981 is refused).
+MAX_GRAVITY = 100.0
+
+
+def _vector(side_path, key: str, v, n: int) -> np.ndarray:
+    try:
+        a = np.asarray(v, float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != (n,) or not np.isfinite(a).all():
+        raise HiroInputError(f"{side_path}: key {key}: {v!r} is not a list of {n} finite numbers")
+    return a
+
+
+def sidecar_gravity(log) -> tuple:
+    """The sidecar's ``gravity`` [m/s²] (3 numbers, |g| ≤ :data:`MAX_GRAVITY`), else :data:`GRAVITY`."""
+    from hiro.logfile import sidecar_path
+
+    side = log.sidecar or {}
+    if "gravity" not in side:
+        return GRAVITY
+    where = sidecar_path(log.path) if log.path is not None else "sidecar"
+    g = _vector(where, "gravity", side["gravity"], 3)
+    if np.linalg.norm(g) > MAX_GRAVITY:
+        raise HiroInputError(f"{where}: key gravity: |g| = {np.linalg.norm(g):.4g} m/s^2 is not plausible "
+                             f"(at most {MAX_GRAVITY:g}; the unit is m/s^2)")
+    return tuple(float(x) for x in g)
+
+
+def sidecar_tool_pose(log) -> dict | None:
+    """The sidecar's ``tool_pose`` checked: ``position`` (3) [m], ``quaternion_wxyz`` (4, unit norm)."""
+    from hiro.logfile import sidecar_path
+
+    side = log.sidecar or {}
+    if "tool_pose" not in side:
+        return None
+    where = sidecar_path(log.path) if log.path is not None else "sidecar"
+    tp = side["tool_pose"]
+    if not isinstance(tp, dict) or set(tp) - {"position", "quaternion_wxyz"}:
+        raise HiroInputError(f"{where}: key tool_pose: expected {{\"position\": [x, y, z], "
+                             f"\"quaternion_wxyz\": [w, x, y, z]}}, got {tp!r}")
+    pos = _vector(where, "tool_pose.position", tp.get("position", [0.0, 0.0, 0.0]), 3)
+    quat = _vector(where, "tool_pose.quaternion_wxyz", tp.get("quaternion_wxyz", [1.0, 0.0, 0.0, 0.0]), 4)
+    if abs(np.linalg.norm(quat) - 1.0) > 1e-3:
+        raise HiroInputError(f"{where}: key tool_pose.quaternion_wxyz: norm {np.linalg.norm(quat):.6g}, "
+                             f"a rotation quaternion has norm 1")
+    return {"position": pos.tolist(), "quaternion_wxyz": quat.tolist()}
 
 
 def resolve_model(log: Log, override: str | Path | None = None) -> Setup:
@@ -101,16 +158,17 @@ def resolve_model(log: Log, override: str | Path | None = None) -> Setup:
         raise HiroInputError(f"{log.path}: the sidecar names no model; pass --model URDF "
                              f"(or a built-in set-up: {', '.join(BUILTIN)})")
     spec = str(spec)
+    g, pose = sidecar_gravity(log), sidecar_tool_pose(log)
     if spec == "hiro3" or spec.startswith("hiro3+"):
-        return Setup(spec, hiro_urdf_path(), {f"{f}_sensor": f"{f}_seat" for f in FINGERS})
+        return Setup(spec, hiro_urdf_path(), {f"{f}_sensor": f"{f}_seat" for f in FINGERS}, g, pose)
     if spec == "bam-xl330":
-        return Setup(spec, params_dir() / "bam_xl330_pendulum.urdf")
+        return Setup(spec, params_dir() / "bam_xl330_pendulum.urdf", {}, g, pose)
     p = Path(spec)
     if not p.is_absolute() and override is None and log.path is not None:
         p = Path(log.path).parent / p
     if not p.is_file():
         raise HiroInputError(f"model {spec!r}: no such URDF and not a built-in set-up ({', '.join(BUILTIN)})")
-    return Setup(p.stem, p)
+    return Setup(p.stem, p, {}, g, pose)
 
 
 def sg_window(dt: float) -> int:
@@ -162,6 +220,7 @@ class Data:
     full_F: dict[str, np.ndarray]
     t_split: float
     masks: dict | None = None  # part -> bool mask over the full series (interleaved blocks)
+    n_analysable: int = 0  # moving rows in both parts before the even thinning to max_rows per part
 
     def take(self, idx: np.ndarray) -> "Data":
         """A view of the rows ``idx`` (full series unchanged)."""
@@ -275,10 +334,11 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         t_split = float("nan")
         if len(fit_rows) < 10 or len(held_rows) < 10:
             raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
+    n_analysable = len(fit_rows) + len(held_rows)
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
-                tt, q, dq, tau, Fi, t_split, masks)
+                tt, q, dq, tau, Fi, t_split, masks, n_analysable)
     return data
 
 
@@ -436,7 +496,7 @@ class Replay:
             windows = [windows[i] for i in pick]
         world = dart.simulation.World()
         world.setTimeStep(d.dt)
-        world.setGravity(np.array([0.0, 0.0, -9.81]))
+        world.setGravity(np.asarray(self.setup.gravity, float))
         sk = self.skel
         world.addSkeleton(sk)
         for i, c in enumerate(self.coulomb):

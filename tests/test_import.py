@@ -1,9 +1,9 @@
-"""hiro import bam and the diagnosis of the real BAM XL330 free swings (shared/data/bam-xl330)."""
+"""hiro import bam and the diagnosis of the real BAM XL330 free swings (the two drop logs carried in
+hiro/analyses/data/bam-xl330, Apache-2.0, from github.com/Rhoban/bam)."""
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,22 +12,17 @@ from hiro.analyses.bam import import_bam
 from hiro.cli import main
 from hiro.logfile import read_log
 
-REPO = Path(__file__).resolve().parent.parent
-BAM = next((p for p in (REPO.parent / "shared" / "data" / "bam-xl330", Path("/work/shared/data/bam-xl330"))
-            if (p / "logs").is_dir()), None)
-needs_bam = pytest.mark.skipif(BAM is None, reason="BAM data not found at ../shared/data/bam-xl330 "
-                               "(relative to the repository root)")
-
-
 def _drops():
-    out = []
-    for f in sorted((BAM / "logs").glob("*.json")):
-        if json.loads(f.read_text()).get("trajectory") == "lift_and_drop":
-            out.append(f)
+    """The two lift-and-drop logs carried with the project (hiro/analyses/data/bam-xl330)."""
+    from hiro.analyses.bam import drop_logs
+
+    out = drop_logs()
+    assert all(f.is_file() for f in out), out
+    for f in out:
+        assert json.loads(f.read_text())["trajectory"] == "lift_and_drop"
     return out
 
 
-@needs_bam
 def test_import_bam_writes_the_log_format(tmp_path):
     src = _drops()[0]
     before = src.read_bytes()
@@ -52,7 +47,6 @@ def test_import_bam_bad_file(tmp_path, capsys):
     assert "entries[0]" in err and "timestamp" in err and "\n" not in err.strip()
 
 
-@needs_bam
 def test_bam_free_swing_diagnosis(tmp_path):
     """The rigid pendulum is far off on the free swings; the diagnosis names friction and rotor
     inertia and the extended model cuts the held-out error (the other drop log) by >= 80 %."""
@@ -71,7 +65,6 @@ def test_bam_free_swing_diagnosis(tmp_path):
         assert 0.5 * 1.81e-3 < arm < 2 * 1.81e-3  # beside the published M1 value
 
 
-@needs_bam
 def test_fitted_values_in_params_agree_with_a_fresh_diagnosis():
     from hiro.analyses.diagnose import diagnose
     from hiro.params import load_params, params_dir, value

@@ -16,17 +16,45 @@ from pathlib import Path
 from hiro.errors import OutputExistsError
 
 
+def _inputs(log: str, heldout: str | None) -> list[Path]:
+    """The files the command reads: each log and its sidecar (never overwritten)."""
+    from hiro.logfile import sidecar_path
+
+    out = []
+    for p in (log, heldout):
+        if p is not None:
+            out += [Path(p), sidecar_path(p)]
+    return out
+
+
+def _check_json_out(path: Path, force: bool, inputs: list[Path]) -> None:
+    from hiro.errors import HiroInputError
+
+    for src in inputs:
+        if path.resolve() == src.resolve():
+            raise HiroInputError(f"--json {path}: is the input file {src}; choose another output")
+    if path.is_dir():
+        raise HiroInputError(f"--json {path}: is a folder; name a file")
+    if not path.resolve().parent.is_dir():
+        raise HiroInputError(f"--json {path}: the parent folder {path.parent} does not exist; create it first")
+    if path.exists() and not force:
+        raise OutputExistsError(f"{path}: exists already (use --force to overwrite)")
+
+
 def _run(args: argparse.Namespace) -> int:
     from hiro.analyses.diagnose import diagnose
-    from hiro.analyses.diagnose_report import diagnosis_json, summary_text, write_json, write_report
+    from hiro.analyses.diagnose_report import (check_report_folder, diagnosis_json, summary_text, write_json,
+                                               write_report)
     from hiro.errors import HiroInputError
 
     if args.max_causes < 0:
         raise HiroInputError(f"--max-causes must be >= 0, got {args.max_causes}")
 
-    for out in (args.report, args.json if args.json not in (None, "-") else None):
-        if out is not None and Path(out).exists() and not args.force:
-            raise OutputExistsError(f"{out}: exists already (use --force to overwrite)")
+    inputs = _inputs(args.log, args.heldout)
+    if args.report is not None:
+        check_report_folder(args.report, force=args.force, inputs=inputs)
+    if args.json not in (None, "-"):
+        _check_json_out(Path(args.json), args.force, inputs)
     diag = diagnose(args.log, args.model, heldout=args.heldout, progress_on=not args.quiet,
                     max_causes=args.max_causes)
     if args.json == "-":
@@ -37,8 +65,8 @@ def _run(args: argparse.Namespace) -> int:
             write_json(args.json, diag, force=args.force)
             print(f"wrote {args.json}")
     if args.report:
-        write_report(args.report, diag, force=args.force)
-        print(f"wrote report {args.report}/", file=sys.stderr if args.json == "-" else sys.stdout)
+        folder = write_report(args.report, diag, force=args.force, inputs=inputs)
+        print(f"wrote report {str(folder).rstrip('/')}/", file=sys.stderr if args.json == "-" else sys.stdout)
     return 0
 
 
