@@ -43,6 +43,7 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -114,11 +115,15 @@ class Diagnosis:
     gain: dict
     info: dict
     series: dict = field(default_factory=dict)  # arrays for the plots (not in the JSON)
+    verdicts: list = field(default_factory=list)  # of "causes", "unexplained", "ambiguous" / "no significant effect"
+    unexplained: list = field(default_factory=list)  # hiro.analyses.verdicts.unexplained
+    ambiguous: list = field(default_factory=list)  # hiro.analyses.verdicts.ambiguous_*
 
     def to_json(self) -> dict:
-        return {"format": FORMAT, "log": self.log, "model": self.model, "nominal": self.nominal,
-                "causes": [c.to_json() for c in self.causes], "extended": self.extended, "gain": self.gain,
-                "info": self.info}
+        return {"format": FORMAT, "log": self.log, "model": self.model, "verdicts": self.verdicts,
+                "nominal": self.nominal, "causes": [c.to_json() for c in self.causes],
+                "unexplained": self.unexplained, "ambiguous": self.ambiguous,
+                "extended": self.extended, "gain": self.gain, "info": self.info}
 
     def names(self) -> set[tuple[str, str]]:
         return {(c.effect, c.where) for c in self.causes}
@@ -143,13 +148,17 @@ def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None, effort: np.n
 class _Fitter:
     """Weighted least squares of candidates on a residual split into fit (first ``nf`` rows) and held-out."""
 
-    def __init__(self, r: np.ndarray, nf: int, sigma: np.ndarray):
+    def __init__(self, r: np.ndarray, nf: int, sigma: np.ndarray, ne=None):
         self.r0 = r
         self.nf = nf
         self.sigma = sigma
+        self.ne = ne  # (n_eff fit, n_eff held-out) per joint, see effective_sizes
 
-    def solve(self, cands: list[Candidate], r: np.ndarray | None = None) -> list[np.ndarray]:
-        """Joint weighted LS of ``cands`` on the fit rows of ``r`` (default the nominal residual)."""
+    def solve(self, cands: list[Candidate], r: np.ndarray | None = None,
+              at: list[np.ndarray] | None = None, bounded: bool = True) -> list[np.ndarray]:
+        """Joint weighted LS of ``cands`` on the fit rows of ``r`` (default the nominal residual),
+        within each candidate's physical bounds; ``at``: current parameters, the unknowns are then
+        the steps from them (a Gauss-Newton step, bounds shifted by ``−at``)."""
         r = self.r0 if r is None else r
         nf, ncol = self.nf, r.shape[1]
         sizes = [c.phi.shape[2] for c in cands]
@@ -161,11 +170,26 @@ class _Fitter:
         w = 1.0 / self.sigma
         Xw = (X * w[None, :, None]).reshape(nf * ncol, -1)
         yw = (r[:nf] * w[None, :]).reshape(-1)
+        lb = np.concatenate([c.lb if c.lb is not None else np.full(k, -np.inf) for c, k in zip(cands, sizes)])
+        ub = np.concatenate([c.ub if c.ub is not None else np.full(k, np.inf) for c, k in zip(cands, sizes)])
+        if at is not None:
+            shift = np.concatenate([np.asarray(a, float) for a in at])
+            lb, ub = lb - shift, ub - shift
         used = np.flatnonzero(np.abs(Xw).sum(axis=0) > 0)
         theta = np.zeros(Xw.shape[1])
         if len(used):
             scale = np.sqrt(np.mean(Xw[:, used] ** 2, axis=0))
-            sol = np.linalg.lstsq(Xw[:, used] / scale, yw, rcond=None)[0]
+            A = Xw[:, used] / scale
+            sol = np.linalg.lstsq(A, yw, rcond=None)[0]
+            lo, hi = lb[used] * scale, ub[used] * scale
+            if bounded and (np.any(sol < lo) or np.any(sol > hi)):
+                # the unconstrained optimum leaves the physical range: bounded least squares
+                from scipy.optimize import lsq_linear
+
+                x0 = np.clip(sol, np.where(np.isfinite(lo), lo, -1e300), np.where(np.isfinite(hi), hi, 1e300))
+                res = lsq_linear(A, yw, bounds=(lo, hi), method="bvls" if A.shape[1] <= 8 else "trf",
+                                 lsmr_tol="auto")
+                sol = res.x if res.status >= 0 else x0
             theta[used] = sol / scale
         out, o = [], 0
         for k in sizes:
@@ -179,17 +203,56 @@ class _Fitter:
         return out
 
 
-def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigma: np.ndarray, k: int) -> dict:
+def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigma: np.ndarray, k: int,
+           ne: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+    """ΔBIC on the fit rows and the held-out log-likelihood change of the columns ``cols``, with
+    the effective sample sizes ``ne = (n_eff fit, n_eff held-out)`` per column (coloured noise,
+    :func:`effective_sizes`; the row counts when None), and the weighted held-out RMS reduction."""
     fo, fn_ = r_old[:nf][:, cols], r_new[:nf][:, cols]
     ho, hn = r_old[nf:][:, cols], r_new[nf:][:, cols]
     tiny = 1e-300
     rss = lambda x: np.sum(x * x, axis=0) + tiny  # noqa: E731
-    d_fit = float(np.sum(nf * np.log(rss(fn_) / rss(fo))))
     nh = len(ho)
-    d_ho = float(np.sum(nh * np.log(rss(hn) / rss(ho))))
+    n_f = np.full(len(cols), float(nf)) if ne is None else ne[0][cols]
+    n_h = np.full(len(cols), float(nh)) if ne is None else ne[1][cols]
+    d_fit = float(np.sum(n_f * np.log(rss(fn_) / rss(fo))))
+    d_ho = float(np.sum(n_h * np.log(rss(hn) / rss(ho))))
     w = 1.0 / sigma[cols] ** 2
     red = 1.0 - math.sqrt(float(np.sum(rss(hn) * w) / np.sum(rss(ho) * w)))
-    return {"delta_bic": d_fit + k * math.log(nf), "heldout_delta_loglik": d_ho, "heldout_reduction": red}
+    return {"delta_bic": d_fit + k * math.log(max(2.0, float(np.min(n_f)))), "heldout_delta_loglik": d_ho,
+            "heldout_reduction": red}
+
+
+#: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
+#: saturated model of :func:`effective_sizes`, where they would absorb (and colour) the noise.
+MEASURED_REGRESSORS = {"time_delay"}
+
+
+def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint effective sample sizes ``(n_eff fit, n_eff held-out)`` (:mod:`hiro.analyses.noise`)
+    of the residual of the *saturated* model: every candidate fitted at once (unbounded least
+    squares) on each part separately, so that what is left is the noise and what no candidate can
+    explain, not the effects still to be named. White noise gives ``n_eff ≈ n``; torque noise low-passed over 100 ms at
+    1 kHz a few per cent of ``n``."""
+    from hiro.analyses.noise import effective_n_columns
+
+    n_dof = r.shape[1]
+
+    def saturated(part: slice) -> np.ndarray:
+        rr = r[part]
+        if not cands or len(rr) < 10:
+            return rr
+        sub = [Candidate(c.effect, c.where, c.cols, c.phi[part], c.n_params, c.hyper) for c in cands
+               if c.effect not in MEASURED_REGRESSORS]
+        f = _Fitter(rr, len(rr), fitter.sigma)
+        out = rr.copy()
+        for c, th in zip(sub, f.solve(sub, bounded=False)):
+            out -= f.contribution(c, th, n_dof)
+        return out
+
+    # each part fitted on itself: this estimates the noise's correlation, it selects nothing
+    sat = np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
+    return effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])
 
 
 def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
@@ -209,9 +272,10 @@ def _eligible(st: dict, k: int, nh: int) -> bool:
 
 
 def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
-                  *, max_causes: int = MAX_CAUSES, verbose: bool = False) -> list[Cause]:
-    """Greedy forward selection with joint refits and a final backward pass (module docstring)."""
-    fitter = _Fitter(r, nf, sigma)
+                  *, max_causes: int = MAX_CAUSES, verbose: bool = False, ne=None) -> list[Cause]:
+    """Greedy forward selection with joint refits and a final backward pass (module docstring);
+    ``ne``: effective sample sizes (:func:`effective_sizes`)."""
+    fitter = _Fitter(r, nf, sigma, ne)
     n_dof = r.shape[1]
     chosen: list[Cause] = []
 
@@ -278,7 +342,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
             if not etype.plausible(params, ctx, cand.where):
                 continue
             ref = cur if rival is not None else base
-            st = _stats(ref, new, cand.cols, nf, sigma, k_extra)
+            st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
             st["snr"] = _snr(contrib[:nf], sigma)
             if st["snr"] < MIN_SNR:
                 continue
@@ -286,6 +350,8 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
                 continue
             if rival is None and st["delta_bic"] < -BIC_MARGIN:
                 fitgood.append((st["delta_bic"], cand))
+            if os.environ.get("HIRO_DEBUG_SEL"):
+                print("     ", cand.effect, cand.where, {k: round(v, 2) for k, v in st.items()})
             if not _eligible(st, k_extra, len(r) - nf):
                 continue
             if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
@@ -342,7 +408,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
         changed = False
         for i, c in enumerate(chosen):
             without = residual_without(i)
-            st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
+            st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
             if not _eligible(st, c.cand.n_params, len(r) - nf):
                 rest = [x.cand for j, x in enumerate(chosen) if j != i]
                 if not _plausible_all(ctx, rest, fitter.solve(rest)):
@@ -358,7 +424,7 @@ def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, 
     for i, c in enumerate(chosen):
         c.params = BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where)
         without = residual_without(i)
-        st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params)
+        st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
         c.evidence.update({k: float(v) for k, v in st.items()})
         contrib = fitter.contribution(c.cand, c.theta, n_dof)
         c.evidence["snr"] = _snr(contrib[:nf], sigma)
@@ -426,7 +492,7 @@ def _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof):
             if min(_snr(ca[:nf], sigma), _snr(cb[:nf], sigma)) < MIN_SNR:
                 continue
             cols = np.union1d(a.cols, b.cols)
-            st = _stats(cur, cur - ca - cb, cols, nf, sigma, a.n_params + b.n_params)
+            st = _stats(cur, cur - ca - cb, cols, nf, sigma, a.n_params + b.n_params, fitter.ne)
             if not _eligible(st, a.n_params + b.n_params, len(cur) - nf):
                 continue
             st["heldout_score"] = st["heldout_delta_loglik"] + (a.n_params + b.n_params) * math.log(max(2, len(cur) - nf))
@@ -435,11 +501,15 @@ def _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof):
     return None if best is None else best[1]
 
 
-def _total(r_new: np.ndarray, nf: int, k: int) -> tuple[float, float]:
-    """(fit BIC, held-out log-likelihood term) of a whole residual, per-joint Gaussian."""
+def _total(r_new: np.ndarray, nf: int, k: int, ne=None) -> tuple[float, float]:
+    """(fit BIC, held-out log-likelihood term) of a whole residual, per-joint Gaussian, with the
+    effective sample sizes ``ne`` (see :func:`_stats`)."""
     rss_f = np.sum(r_new[:nf] ** 2, axis=0) + 1e-300
     rss_h = np.sum(r_new[nf:] ** 2, axis=0) + 1e-300
-    return float(np.sum(nf * np.log(rss_f)) + k * math.log(nf)), float(np.sum((len(r_new) - nf) * np.log(rss_h)))
+    n_f = float(nf) if ne is None else ne[0]
+    n_h = float(len(r_new) - nf) if ne is None else ne[1]
+    kf = math.log(max(2.0, float(np.min(n_f))))
+    return float(np.sum(n_f * np.log(rss_f)) + k * kf), float(np.sum(n_h * np.log(rss_h)))
 
 
 def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, rounds: int = 3):
@@ -459,7 +529,7 @@ def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, 
 
     for _ in range(rounds):
         k_now = sum(c.cand.n_params for c in chosen)
-        bic_now, ho_now = _total(cur, nf, k_now)
+        bic_now, ho_now = _total(cur, nf, k_now, fitter.ne)
         best = None
         for i, old in enumerate(chosen):
             for cand in cands:
@@ -478,7 +548,7 @@ def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, 
                 if (cand.where == old.where and _family(cand.effect) == _family(old.effect)
                         and cand.n_params > old.cand.n_params):
                     continue  # a richer law of the same family: the forward step's parsimony rule decides
-                bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params)
+                bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params, fitter.ne)
                 if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
                     best = (bic, i, cand)
         if best is None and len(chosen) >= 2:
@@ -493,6 +563,18 @@ def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, 
                 cur = refit()
                 continue
         if best is None:
+            split = _split_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of)
+            if split is not None:
+                _, i, (ca, cb) = split
+                if verbose:
+                    progress(f"split {chosen[i].effect} at {chosen[i].where} -> {ca.effect} at {ca.where} + "
+                             f"{cb.effect} at {cb.where}", True)
+                ev = dict(chosen[i].evidence)
+                chosen[i] = Cause(ca.effect, ca.where, {}, dict(ev), cand=ca)
+                chosen.append(Cause(cb.effect, cb.where, {}, dict(ev), cand=cb))
+                cur = refit()
+                continue
+        if best is None:
             break
         _, i, cand = best
         if verbose:
@@ -503,6 +585,42 @@ def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, 
 
 
 PAIR_SWAP_POOL = 24
+SPLIT_POOL = 8
+
+
+def _split_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of):
+    """Replace one chosen cause by two candidates on its joints (e.g. a softening spring that
+    stands in for a lighter link plus a rotor inertia) when the pair lowers the fit BIC and the
+    held-out score by :data:`BIC_MARGIN` each; the pool is the :data:`SPLIT_POOL` best single fits."""
+    best = None
+    k_now = sum(c.cand.n_params for c in chosen)
+    for i, old in enumerate(chosen):
+        others = [c.cand for j, c in enumerate(chosen) if j != i]
+        base, _ = residual_of(others) if others else (r, [])
+        pool = [c for c in cands if len(np.intersect1d(c.cols, old.cand.cols)) and c is not old.cand
+                and not any(x.cand is c for x in chosen)]
+        scored = []
+        for c in pool:
+            th = fitter.solve([c], base)[0]
+            new = base - fitter.contribution(c, th, n_dof)
+            scored.append((float(np.sum((new[:nf] / sigma) ** 2)), c))
+        pool = [c for _, c in sorted(scored, key=lambda x: x[0])[:SPLIT_POOL]]
+        for a in range(len(pool)):
+            for b in range(a + 1, len(pool)):
+                ca, cb = pool[a], pool[b]
+                if ca.where == cb.where and _family(ca.effect) == _family(cb.effect):
+                    continue
+                cs = others + [ca, cb]
+                new, ths = residual_of(cs)
+                if not _plausible_all(ctx, cs, ths):
+                    continue
+                if min(_snr(fitter.contribution(ca, ths[-2], n_dof)[:nf], sigma),
+                       _snr(fitter.contribution(cb, ths[-1], n_dof)[:nf], sigma)) < MIN_SNR:
+                    continue
+                bic, ho = _total(new, nf, k_now - old.cand.n_params + ca.n_params + cb.n_params, fitter.ne)
+                if bic < bic_now - BIC_MARGIN and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                    best = (bic, i, (ca, cb))
+    return best
 
 
 def _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of):
@@ -530,7 +648,7 @@ def _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now,
                            _snr(fitter.contribution(cb, ths[j], n_dof)[:nf], sigma)) < MIN_SNR:
                         continue
                     k = k_now - chosen[i].cand.n_params - chosen[j].cand.n_params + ca.n_params + cb.n_params
-                    bic, ho = _total(new, nf, k)
+                    bic, ho = _total(new, nf, k, fitter.ne)
                     if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
                         best = (bic, (i, j), (ca, cb))
     return best
@@ -630,13 +748,29 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
             if etype.scope == "joint" and not etype.expensive and c.cols[0] not in screen:
                 continue
             if len(c.cols) and not any(_same_signature(c, o) for o in cands):
+                c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
     progress(f"{len(cands)} candidates; selecting", progress_on)
+    left_out: list = []
     if data.passive:
-        causes = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
+        from hiro.analyses.verdicts import ambiguous_sets
+
+        ne = effective_sizes(_Fitter(r, nf, sigma), cands, r, nf)
+        causes, alts = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
+        ambiguous = ambiguous_sets(causes, alts)
     else:
-        causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on)
+        from hiro.analyses.verdicts import ambiguous_swaps
+
+        ne = effective_sizes(_Fitter(r, nf, sigma), cands, r, nf)
+        if ne is not None:
+            progress("effective sample size per joint (fit): " + ", ".join(
+                f"{nominal.joints[i]} {ne[0][i]:.0f}" for i in range(n_dof) if i in screen) + f" of {nf}", progress_on)
+        causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on, ne=ne)
+        if len(causes) >= max_causes:
+            more = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes + 3, ne=ne)
+            left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
         causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
+        ambiguous = ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma)
     # ---- extended model and replays
     extended = Replay(setup, nominal.sensors)
     for c in causes:
@@ -648,6 +782,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     f_all = nominal.forward(data, "all") if data.passive else None
     s_nom = nominal.sensor_residual(rows, r, jac)
     s_ext = extended.sensor_residual(rows, r_ext)
+    from hiro.analyses.verdicts import unexplained, verdicts
+
+    unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
     nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
     ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
     for i, j in enumerate(nominal.joints):
@@ -693,8 +830,13 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                   "full_t": data.full_t, "full_q": data.full_q, "passive": data.passive}
     if heldout is not None:
         info["heldout_log"] = str(heldout.path)
+    info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
+    if ne is not None:
+        info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},
+                                     "heldout": {j: float(ne[1][i]) for i, j in enumerate(nominal.joints)}}
     diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,
-                     {"model": _extended_summary(causes), **ext}, gain, info, series)
+                     {"model": _extended_summary(causes), **ext}, gain, info, series,
+                     verdicts=verdicts(causes, unexpl, ambiguous), unexplained=unexpl, ambiguous=ambiguous)
     info["seconds"] = time.perf_counter() - t0
     return diag
 
@@ -733,7 +875,7 @@ def _gauss_newton(setup, sensors, ctx, fitter, cs: list[Cause], rows, nf, sigma,
     the causes and their exact residual (n, n_dof)."""
     res = _extended(setup, sensors, cs, rows).residual(rows)
     for _ in range(steps):
-        deltas = fitter.solve([x.cand for x in cs], res)
+        deltas = fitter.solve([x.cand for x in cs], res, at=[x.theta for x in cs])
         trial = [Cause(x.effect, x.where, BY_NAME[x.effect].params(x.theta + d, x.cand.hyper, ctx, x.where),
                        x.evidence, x.gain, x.cand, x.theta + d, x.visible) for x, d in zip(cs, deltas)]
         if not _plausible_all(ctx, [x.cand for x in trial], [x.theta for x in trial]):
@@ -832,8 +974,9 @@ def _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, 
             out.append(p)
         return out
 
-    found = select_passive(setup, nominal.sensors, data, cands, id_fit_set, ctx, bic_margin=BIC_MARGIN,
-                           min_reduction=MIN_REDUCTION, max_causes=max_causes, families=FAMILIES, verbose=verbose)
+    found, alts = select_passive(setup, nominal.sensors, data, cands, id_fit_set, ctx, bic_margin=BIC_MARGIN,
+                                 min_reduction=MIN_REDUCTION, max_causes=max_causes, families=FAMILIES,
+                                 verbose=verbose)
     by_key = {(c.effect, c.where): c for c in cands}
     return [Cause(f["effect"], f["where"], f["params"], f["evidence"], cand=by_key.get((f["effect"], f["where"])))
-            for f in found]
+            for f in found], alts

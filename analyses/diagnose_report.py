@@ -117,8 +117,21 @@ def summary_text(diag) -> str:
             if g:
                 lines.append(f"      gain: held-out {g['signal']} RMS {g['heldout_rms_before']:.4g} -> {g['heldout_rms_after']:.4g} "
                              f"({100 * g['reduction']:.1f} %)")
+    left = diag.info.get("left_out_by_cap") or []
+    if left:
+        lines.append(f"  cause cap (--max-causes) reached; also eligible but left out: "
+                     + ", ".join(f"{x['effect']} at {x['where']}" for x in left))
+    for u in getattr(diag, "unexplained", []):
+        lines.append(f"Unexplained at {u['where']}: held-out RMS {u['heldout_rms']:.4g} {u['unit']} = {u['ratio']:.1f} x noise, "
+                     f"structured against {u['strongest']} (held-out R² {u['heldout_r2']:.2f}), main frequency "
+                     f"{u['main_frequency_hz']:.2f} Hz: no candidate effect explains it")
+    for a in getattr(diag, "ambiguous", []):
+        k = " + ".join(f"{c['effect']}" for c in a["kept"])
+        o = " + ".join(f"{c['effect']}" for c in a["alternative"])
+        lines.append(f"Ambiguous: {k} or {o} fit these data alike; to separate them: {a['separating_experiment']}")
     g = diag.gain
-    lines += ["", f"Gain (held-out {g['signal']} RMS [{g['unit']}]): {g['heldout_rms_before']:.4g} -> "
+    lines += ["", f"Verdict: {', '.join(getattr(diag, 'verdicts', []) or ['-'])}",
+              f"Gain (held-out {g['signal']} RMS [{g['unit']}]): {g['heldout_rms_before']:.4g} -> "
               f"{g['heldout_rms_after']:.4g}, reduction {100 * g['reduction']:.1f} %",
               f"time: {diag.info['seconds']:.1f} s"]
     return "\n".join(lines) + "\n"

@@ -45,6 +45,16 @@ LOADED_N = 0.05
 #: Largest plausible position-sensor error (offset, backlash, deflection) [rad].
 MAX_Q_ERROR = 0.3
 STRIBECK_VS = (0.05, 0.1, 0.2, 0.4, 0.8, 1.6)
+#: Largest armature (reflected rotor inertia) as a multiple of the joint's own inertia M_jj(q̄).
+ARMATURE_MAX_RATIO = 10.0
+#: Range of a link's mass scale (1 + σ).
+MASS_SCALE = (0.5, 2.0)
+#: Range of μ of a load-dependent friction (a fraction of the model's load torque).
+LOAD_MU_MAX = 0.3
+#: Largest delay or lead of the torque [s].
+MAX_DELAY = 0.05
+#: Range of a force sensor's gain.
+SENSOR_GAIN = (0.5, 2.0)
 
 
 def smooth_sign(v, eps: float = EPS_V):
@@ -66,6 +76,8 @@ class Candidate:
     phi: np.ndarray
     n_params: int
     hyper: dict = field(default_factory=dict)
+    lb: np.ndarray | None = None  # bounds of the linear parameters θ (k,), from EffectType.bounds
+    ub: np.ndarray | None = None
 
 
 class Context:
@@ -152,6 +164,12 @@ class EffectType:
     def plausible(self, p: dict, ctx: Context, where: str) -> bool:
         return True
 
+    def bounds(self, ctx: Context, cand: Candidate) -> tuple[np.ndarray, np.ndarray]:
+        """Physical range of the linear parameters θ of ``cand`` (lower, upper), each (k,): the
+        fit is a bounded least-squares problem (``scipy.optimize.lsq_linear``). Default: free."""
+        k = cand.phi.shape[2]
+        return np.full(k, -np.inf), np.full(k, np.inf)
+
     def apply(self, replay, where: str, p: dict, data) -> None:  # pragma: no cover - interface
         raise NotImplementedError
 
@@ -171,6 +189,9 @@ class Coulomb(EffectType):
     def plausible(self, p, ctx, where):
         return p["f_c"] > 0
 
+    def bounds(self, ctx, cand):
+        return np.zeros(1), np.full(1, np.inf)  # friction dissipates: f_c >= 0
+
     def apply(self, replay, where, p, data):
         replay.coulomb[replay.joints.index(where)] += p["f_c"]
 
@@ -184,6 +205,10 @@ class Viscous(EffectType):
 
     def plausible(self, p, ctx, where):
         return p["c"] + ctx.replay.skel.getDof(where).getDampingCoefficient() >= 0
+
+    def bounds(self, ctx, cand):
+        # the total damping of the joint stays >= 0
+        return np.full(1, -ctx.replay.skel.getDof(cand.where).getDampingCoefficient()), np.full(1, np.inf)
 
     def apply(self, replay, where, p, data):
         dof = replay.skel.getDof(where)
@@ -207,6 +232,9 @@ class Stribeck(EffectType):
 
     def plausible(self, p, ctx, where):
         return p["f_c"] >= 0 and p["f_s"] > p["f_c"]
+
+    def bounds(self, ctx, cand):
+        return np.zeros(2), np.full(2, np.inf)  # f_c >= 0, static hump f_s - f_c >= 0
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -238,6 +266,9 @@ class PositionFriction(EffectType):
         f = p["f_0"] + p["f_1"] * q + p["f_2"] * q ** 2
         return bool(np.all(f > -0.1 * abs(p["f_0"]))) and p["f_0"] > 0
 
+    def bounds(self, ctx, cand):
+        return np.array([0.0, -np.inf, -np.inf]), np.full(3, np.inf)
+
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
         replay.extra_terms.append(_col_term(j, len(replay.joints), lambda d: (
@@ -248,18 +279,25 @@ class PositionFriction(EffectType):
 class LoadFriction(EffectType):
     name, param_names = "load_dependent_friction", ("mu",)
 
+    """``μ |τ_load| s(q̇)`` with ``τ_load`` the *model's* inverse-dynamics torque of the joint
+    (never the measured torque: that is the signal the residual is made of, and a friction
+    regressed on it fits the residual to itself). ``0 <= μ <=`` :data:`LOAD_MU_MAX`."""
+
     def candidates(self, ctx):
         d = ctx.rows
-        return [_local(ctx, self.name, j, [np.abs(d.tau[:, j]) * smooth_sign(d.dq[:, j])])
-                for j in range(len(ctx.replay.joints)) if np.any(d.tau[:, j] != 0)]
+        load = np.abs(ctx.tau_id)
+        return [_local(ctx, self.name, j, [load[:, j] * smooth_sign(d.dq[:, j])])
+                for j in range(len(ctx.replay.joints)) if np.any(load[:, j] > 0)]
+
+    def bounds(self, ctx, cand):
+        return np.zeros(1), np.full(1, LOAD_MU_MAX)
 
     def plausible(self, p, ctx, where):
-        return 0 < p["mu"] < 1
+        return 0 < p["mu"] <= LOAD_MU_MAX
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
-        replay.extra_terms.append(_col_term(j, len(replay.joints),
-                                            lambda d: p["mu"] * np.abs(d.tau[:, j]) * smooth_sign(d.dq[:, j])))
+        replay.load_terms.append((j, p["mu"]))
 
 
 class Asymmetry(EffectType):
@@ -276,6 +314,9 @@ class Asymmetry(EffectType):
     def plausible(self, p, ctx, where):
         a, b = p["f_pos"], p["f_neg"]
         return a > 0 and b > 0 and abs(a - b) > 0.2 * max(a, b)
+
+    def bounds(self, ctx, cand):
+        return np.zeros(2), np.full(2, np.inf)
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -308,10 +349,9 @@ class Spring(EffectType):
         return {"k": k, "q_0": float(-theta[1] / k) if k != 0 else 0.0}
 
     def plausible(self, p, ctx, where):
-        # a spring or an elastic preload stiffens (k > 0); a softening τ(q) about the working point
-        # is what a missing inertia looks like at one frequency (armature), or a counterweight
-        # (a mass error)
-        return p["k"] > 0
+        # either sign: a spring or an elastic preload stiffens (k > 0), a gas spring past its
+        # dead point, a counterweight or a cable over a cam can soften (k < 0)
+        return p["k"] != 0
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -348,11 +388,20 @@ class Armature(EffectType):
             phi = (ctx.id_pass() - ctx.tau_id) / h
             set_armature(sk, name, a0)
             cols = _cols_nonzero(phi)
-            out.append(Candidate(self.name, name, cols, phi[:, cols, None], 1))
+            m_jj = abs(float(sk.getMassMatrix()[j, j]))
+            out.append(Candidate(self.name, name, cols, phi[:, cols, None], 1,
+                                 {"I_max": ARMATURE_MAX_RATIO * m_jj}))
         return out
+
+    def params(self, theta, hyper, ctx, where):
+        return {"I_a": float(theta[0])}
 
     def plausible(self, p, ctx, where):
         return p["I_a"] > 0  # an unmodelled rotor adds inertia; less inertia is a mass error
+
+    def bounds(self, ctx, cand):
+        # a rotor's reflected inertia, at most ARMATURE_MAX_RATIO x the joint's own inertia M_jj(q̄)
+        return np.zeros(1), np.full(1, cand.hyper.get("I_max", np.inf))
 
     def apply(self, replay, where, p, data):
         from hiro.model import get_armature, set_armature
@@ -397,14 +446,19 @@ class MassError(EffectType):
         return {"scale": float(1 + theta[0]), "mass_nominal": float(ctx.replay.skel.getBodyNode(where).getMass())}
 
     def plausible(self, p, ctx, where):
-        return 0.2 < p["scale"] < 5
+        return MASS_SCALE[0] <= p["scale"] <= MASS_SCALE[1]
+
+    def bounds(self, ctx, cand):
+        return np.array([MASS_SCALE[0] - 1]), np.array([MASS_SCALE[1] - 1])
 
     def apply(self, replay, where, p, data):
         scale_body(replay.skel.getBodyNode(where), p["scale"])
 
 
 class _QSensor(EffectType):
-    """Position-sensor effects: ``q_meas = q + g(t) δ`` → ``r ≈ −∂τ_ID/∂q_j g(t) δ``."""
+    """Position-sensor effects: ``q_meas = q + g(t) δ`` → ``r ≈ −∂τ_ID/∂q_j g(t) δ``; ``g`` is a
+    function of the torque the joint transmits according to the *model* (``τ_ID``), never of the
+    measured torque (whose noise is part of the residual: a regressor made of it fits the noise)."""
 
     expensive = True
 
@@ -414,13 +468,14 @@ class _QSensor(EffectType):
     def candidates(self, ctx):
         out = []
         for j in sorted(ctx.screen_cols):
-            g = self.g(ctx.rows.tau[:, j])
+            load = ctx.tau_id[:, j]
+            g = self.g(load)
             if g is None:
                 continue
             phi = -ctx.did_dq(j) * g[:, None]
             cols = _cols_nonzero(phi)
             out.append(Candidate(self.name, ctx.replay.joints[j], cols, phi[:, cols, None], 1,
-                                 {"tau_eps": float(0.05 * np.sqrt(np.mean(ctx.rows.tau[:, j] ** 2)))}))
+                                 {"tau_eps": float(0.05 * np.sqrt(np.mean(load ** 2)))}))
         return out
 
 
@@ -432,6 +487,9 @@ class EncoderOffset(_QSensor):
 
     def plausible(self, p, ctx, where):
         return abs(p["delta"]) <= MAX_Q_ERROR  # beyond that it is not an offset but a wrong model
+
+    def bounds(self, ctx, cand):
+        return np.full(1, -MAX_Q_ERROR), np.full(1, MAX_Q_ERROR)
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -451,6 +509,9 @@ class Backlash(_QSensor):
     def plausible(self, p, ctx, where):
         return 0 < p["b"] <= MAX_Q_ERROR
 
+    def bounds(self, ctx, cand):
+        return np.zeros(1), np.full(1, MAX_Q_ERROR)
+
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
         replay.q_terms.append(lambda q, tau: _onecol(q.shape, j, 0.5 * p["b"] * np.tanh(tau[:, j] / p["tau_eps"])))
@@ -468,8 +529,11 @@ class Compliance(_QSensor):
     def plausible(self, p, ctx, where):
         if not 0 < p["k"] < float("inf"):
             return False
-        tau = ctx.rows.tau[:, ctx.index[where]]
+        tau = ctx.tau_id[:, ctx.index[where]]
         return float(np.max(np.abs(tau))) / p["k"] <= MAX_Q_ERROR
+
+    def bounds(self, ctx, cand):
+        return np.zeros(1), np.full(1, np.inf)  # 1/k >= 0
 
     def apply(self, replay, where, p, data):
         j = replay.joints.index(where)
@@ -491,7 +555,10 @@ class TimeDelay(EffectType):
                 if np.any(d.tau[:, j] != 0)]
 
     def plausible(self, p, ctx, where):
-        return 0 < p["d"] < 0.5
+        return p["d"] != 0 and abs(p["d"]) <= MAX_DELAY  # a delay (d > 0) or a lead (d < 0)
+
+    def bounds(self, ctx, cand):
+        return np.full(1, -MAX_DELAY), np.full(1, MAX_DELAY)  # a delay or a lead
 
     def apply(self, replay, where, p, data):
         replay.tau_delay[replay.joints.index(where)] += p["d"]
@@ -538,7 +605,11 @@ class SensorScale(EffectType):
         return {"scale": float(1.0 / (1.0 - theta[0]))}
 
     def plausible(self, p, ctx, where):
-        return 0.2 < p["scale"] < 5
+        return SENSOR_GAIN[0] <= p["scale"] <= SENSOR_GAIN[1]
+
+    def bounds(self, ctx, cand):
+        # θ = 1 − 1/g, g in SENSOR_GAIN
+        return np.array([1 - 1 / SENSOR_GAIN[0]]), np.array([1 - 1 / SENSOR_GAIN[1]])
 
     def apply(self, replay, where, p, data):
         replay.f_scale[where] = replay.f_scale[where] * p["scale"]

@@ -45,15 +45,35 @@ PASSIVE_EFFECTS = ("coulomb_friction", "viscous_friction", "armature", "torque_o
                    "position_dependent_torque")
 
 
-def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str, dict]], part: str) -> tuple[float, int]:
-    """``(E, n)``: summed squared forward-simulation error [rad²] over ``part`` and its sample count."""
+def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str, dict]], part: str,
+                  series: bool = False):
+    """``(E, n)``: summed squared forward-simulation error [rad²] over ``part`` and its sample count
+    (``series``: also the error itself, (n, n_dof), and its time stamps)."""
     rp = Replay(setup, sensors)
     for effect, where, params in causes:
         BY_NAME[effect].apply(rp, where, params, data)
-    _, e = rp.forward(data, part)
-    if len(e) == 0 or not np.isfinite(e).all():
-        return float("inf"), max(1, len(e))
-    return float(np.sum(e * e)), len(e)
+    t, e = rp.forward(data, part)
+    bad = len(e) == 0 or not np.isfinite(e).all()
+    E = float("inf") if bad else float(np.sum(e * e))
+    return (E, max(1, len(e)), t, e) if series else (E, max(1, len(e)))
+
+
+def _effective_n_forward(t: np.ndarray, e: np.ndarray, dt: float) -> float:
+    """Effective sample size of a forward-simulation error (its runs split at the gaps)."""
+    from hiro.analyses.noise import effective_n
+
+    if len(e) < 8:
+        return float(max(1, len(e)))
+    cuts = np.flatnonzero(np.diff(t) > 1.5 * dt) + 1
+    edges = np.r_[0, cuts, len(t)]
+    pieces = list(zip(edges[:-1], edges[1:]))
+    return min(effective_n(e[:, i], pieces) for i in range(e.shape[1]) if np.any(e[:, i])) if np.any(e) else float(len(e))
+
+
+#: Sets whose held-out error is within this fraction of the best are not told apart by the data.
+EQUIVALENT_HELDOUT = 0.05
+#: At most this many fit-equivalent sets are forward-simulated on the held-out part.
+MAX_CONTENDERS = 12
 
 
 def _free(params: dict) -> list[str]:
@@ -62,15 +82,18 @@ def _free(params: dict) -> list[str]:
 
 def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, ctx, *,
                    bic_margin: float, min_reduction: float, max_causes: int, families: dict,
-                   verbose: bool = False) -> list[dict]:
+                   verbose: bool = False) -> tuple[list[dict], list[dict]]:
     """Output-error selection (module docstring). ``id_candidates``: the inverse-dynamics candidates;
     ``id_fit_set(cands) -> [params] | None``: their joint least-squares parameters on the fit rows
-    (``None`` when one is implausible). Returns ``[{effect, where, params, evidence}]``."""
+    (``None`` when one is implausible). Returns ``([{effect, where, params, evidence}], alternatives)``,
+    the alternatives being the sets the data do not tell apart from the kept one (:func:`_decide`)."""
     def family(e):
         return next((f for f, m in families.items() if e in m), e)
 
     def err(cs, part):
         return forward_error(setup, sensors, data, [tuple(c) for c in cs], part)
+
+    err.series = lambda cs: forward_error(setup, sensors, data, [tuple(c) for c in cs], "fit", series=True)
 
     # one candidate per (effect, place); for a grid hyper-parameter keep the best single ID fit
     pool: dict[tuple[str, str], object] = {}
@@ -98,18 +121,21 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
         if not math.isfinite(e):
             return None
         k = sum(len(_free(p)) for p in ps)
-        return n_fit * math.log(max(e, 1e-300) / e0_fit) + k * math.log(n_fit), cs
+        return n_fit * math.log(max(e, 1e-300) / e0_fit) + k * math.log(n_fit), cs, e, k
 
     n_sub = sum(math.comb(len(pool_l), k) for k in range(1, kmax + 1))
     best = (0.0, [])
+    alternatives: list[dict] = []
     if n_sub <= MAX_SUBSETS:
+        scored = []
         for k in range(1, kmax + 1):
             for sub in itertools.combinations(pool_l, k):
                 if not valid(sub):
                     continue
                 res = evaluate(sub)
-                if res is not None and res[0] < best[0] - (bic_margin if not best[1] else 0.0):
-                    best = res
+                if res is not None:
+                    scored.append(res)
+        best, alternatives = _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose)
     else:  # greedy forward with joint least-squares re-estimation
         chosen: list = []
         for _ in range(max_causes):
@@ -122,7 +148,7 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
                     step = (res, c)
             if step is None:
                 break
-            best = step[0]
+            best = step[0][:2]
             chosen.append(step[1])
     chosen_cs = [list(c) for c in best[1]]
     sub_by_key = {(c.effect, c.where): c for c in pool_l}
@@ -162,7 +188,55 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
               "heldout_delta_loglik": n_ho * math.log(max(e_all, 1e-300) / e_wo),
               "heldout_reduction": 1 - math.sqrt(e_all / e_wo)}
         out.append({"effect": c[0], "where": c[1], "params": c[2], "evidence": ev})
-    return out
+    return out, (alternatives if chosen_cs else [])
+
+
+def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose):
+    """The set to keep among the scored ``(ΔBIC, causes, E_fit, k)``: the fit BIC is recomputed
+    with the effective sample size of the best set's fit error (:mod:`hiro.analyses.noise`: a
+    simulated trajectory's samples are strongly correlated); every set within ``bic_margin`` of
+    the best on that scale is a contender, the held-out error decides among the contenders, and
+    the contenders whose held-out RMS is within :data:`EQUIVALENT_HELDOUT` of the best are not
+    told apart by these data: the best fit among them is kept and the others are returned as
+    alternatives (an ``ambiguous`` verdict). Returns ``((ΔBIC, causes), alternatives)``."""
+    scored = [s for s in scored if math.isfinite(s[2])]
+    if not scored:
+        return (0.0, []), []
+    scored.sort(key=lambda x: x[0])
+    top = scored[0]
+    _, _, t, e = err_series(err, top[1])
+    n_eff = _effective_n_forward(t, e, data.dt) if len(e) else float(n_fit)
+    def bic_eff(x):
+        return n_eff * math.log(max(x[2], 1e-300) / e0_fit) + x[3] * math.log(max(2.0, n_eff))
+    eff = sorted(((bic_eff(x), x) for x in scored), key=lambda y: y[0])
+    if eff[0][0] >= -bic_margin:
+        return (0.0, []), []
+    contenders = [x for b, x in eff if b <= eff[0][0] + bic_margin][:MAX_CONTENDERS]
+    held = [(math.sqrt(err(x[1], "held")[0] / n_ho), x) for x in contenders]
+    h_best = min(h for h, _ in held)
+    equivalent = [(h, x) for h, x in held if h <= (1 + EQUIVALENT_HELDOUT) * h_best]
+    equivalent.sort(key=lambda y: y[1][0])  # best raw fit first
+    keep = equivalent[0][1]
+    if verbose:
+        progress(f"  output error: n_eff {n_eff:.0f} of {n_fit}; {len(contenders)} sets fit alike, "
+                 f"{len(equivalent)} alike on the held-out part too", True)
+        for h, x in held:
+            progress(f"    {[c[0] + '@' + c[1] for c in x[1]]}: held-out RMS {h:.5f} rad", True)
+    alts = []
+    kept = {(family(c[0]), c[1], c[0]) for c in keep[1]}
+    for h, x in equivalent[1:]:
+        other = {(family(c[0]), c[1], c[0]) for c in x[1]}
+        if other == kept:
+            continue
+        alts.append({"causes": [{"effect": c[0], "where": c[1], "params": c[2]} for c in x[1]],
+                     "heldout_rms": h, "heldout_rms_kept": equivalent[0][0],
+                     "differs": sorted({c[2] for c in other ^ kept} | {c[2] for c in kept ^ other}),
+                     "delta_bic_eff": bic_eff(x) - bic_eff(keep)})
+    return (keep[0], keep[1]), alts[:3]
+
+
+def err_series(err, cs):
+    return err.series(cs) if hasattr(err, "series") else (0.0, 0, np.zeros(0), np.zeros((0, 1)))
 
 
 def _id_rss(id_fit_set, cand) -> float:

@@ -380,6 +380,7 @@ class Replay:
         self.extra_terms: list = []  # callables (Data) -> (n, n_dof): extra torque the model needs
         self.q_terms: list = []  # callables (q_meas, tau) -> (n, n_dof): q_meas − q_true
         self.coulomb = np.zeros(len(self.joints))  # applied in DART forward sims; analytic f·tanh(q̇/ε) in ID
+        self.load_terms: list[tuple[int, float]] = []  # (joint, μ): μ |τ_model,j| s(q̇_j), the model's own load
 
     # -- corrections -------------------------------------------------------------------------
     def true_q(self, q, tau=None):
@@ -430,7 +431,12 @@ class Replay:
         return out
 
     def inverse_dynamics(self, q, dq, ddq, F: dict[str, np.ndarray], tau=None) -> np.ndarray:
-        """``τ_ID`` (n, n_dof) [N·m]; see the module docstring. ``q``, ``F``: measured (corrected here)."""
+        """``τ_ID`` (n, n_dof) [N·m]; see the module docstring. ``q``, ``F``: measured (corrected here).
+        A position-sensor term that depends on the transmitted torque (backlash, compliance) reads
+        the model's torque at the measured posture, not the measured torque."""
+        if self.q_terms:
+            q0 = q - self.q_offset
+            tau = self.combine(self.base_dynamics(q0, dq, ddq), self.jacobians(q0), F)
         qt = self.true_q(q, tau)
         return self.combine(self.base_dynamics(qt, dq, ddq), self.jacobians(qt), F)
 
@@ -442,6 +448,11 @@ class Replay:
             tau = tau + self.coulomb * smooth_sign(d.dq)
         for term in self.extra_terms:
             tau = tau + term(d)
+        if self.load_terms:
+            from hiro.analyses.effects import smooth_sign
+            load = np.abs(tau)
+            for j, mu in self.load_terms:
+                tau[:, j] = tau[:, j] + mu * load[:, j] * smooth_sign(d.dq[:, j])
         return tau
 
     def residual(self, d: Data) -> np.ndarray:
@@ -519,6 +530,15 @@ class Replay:
                     row = _row_data(d, sk, k)
                     for term in self.extra_terms:
                         tau -= term(row)[0]
+                if self.load_terms:
+                    # the joint's load: the model's inverse dynamics at the simulated state with the
+                    # previous step's acceleration (explicit in the load, as in BAM's simulator)
+                    from hiro.analyses.effects import smooth_sign
+                    sk.computeInverseDynamics(False, True, False)
+                    load = np.abs(np.asarray(sk.getForces()))
+                    v = np.asarray(sk.getVelocities())
+                    for j, mu in self.load_terms:
+                        tau[j] -= mu * load[j] * smooth_sign(v[j])
                 sk.setForces(tau)
                 for s, v in Ft.items():
                     body, R = self.app[s]

@@ -1,0 +1,217 @@
+"""The three verdicts of a diagnosis besides "no significant effect".
+
+* **causes**: the effects named (:mod:`hiro.analyses.diagnose`).
+* **unexplained** (:func:`unexplained`): after the named causes, the held-out residual of a joint
+  is still well above its noise *and* has structure: a piecewise-constant function of one state
+  variable (``q``, ``q̇``, ``q̈``, ``τ``, or ``q`` per direction of motion), learned on the fit
+  rows, predicts a significant part of the held-out residual. Coloured noise of the same size has
+  no such structure (it does not repeat with the state), an effect outside the vocabulary has. The
+  entry says where, how large (RMS, ratio to the noise), against which variable the structure is
+  (held-out R² per variable) and the main frequency.
+* **ambiguous** (:func:`ambiguous_swaps`, and the output-error sets of
+  :mod:`hiro.analyses.output_error`): a different explanation fits the data as well (fit BIC within
+  :data:`AMBIGUOUS_BIC`, held-out RMS within :data:`AMBIGUOUS_HELDOUT`); both are listed with their
+  evidence and the experiment that would separate them (:func:`separating_experiment`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: A joint's held-out residual RMS above this multiple of its noise scale may be unexplained.
+UNEXPLAINED_RATIO = 2.0
+#: Held-out R² of the best one-variable structure for an ``unexplained`` verdict (and at least
+#: :data:`R2_CHANCE` x bins / n_eff, what chance gives).
+UNEXPLAINED_R2 = 0.2
+R2_CHANCE = 4.0
+N_BINS = 12
+AMBIGUOUS_BIC = 10.0
+AMBIGUOUS_HELDOUT = 0.05
+
+#: What each effect depends on, used to say which experiment separates two explanations.
+DEPENDS = {
+    "coulomb_friction": "the direction of motion", "viscous_friction": "the speed",
+    "stribeck_friction": "the speed at low speed", "position_dependent_friction": "the position and direction",
+    "load_dependent_friction": "the load torque and direction", "friction_asymmetry": "the direction of motion",
+    "torque_offset": "nothing (a constant)", "position_dependent_torque": "the position",
+    "armature": "the acceleration", "mass_error": "gravity and acceleration through the posture",
+    "encoder_offset": "gravity through the posture", "backlash": "the sign of the load",
+    "transmission_compliance": "the load torque", "time_delay": "the rate of change of the torque",
+    "sensor_bias": "nothing in the sensor frame", "sensor_scale": "the contact force",
+}
+_PAIRS = {
+    frozenset({"armature", "position_dependent_torque"}):
+        "excite at two or more frequencies (or swings of clearly different amplitude): an inertia "
+        "scales with ω², a spring does not",
+    frozenset({"armature", "mass_error"}):
+        "move the joint in postures where gravity loads the link differently (or against a known payload)",
+    frozenset({"torque_offset", "encoder_offset"}):
+        "hold or swing the joint about postures where gravity's gradient differs (an encoder offset "
+        "scales with it, a torque offset does not)",
+    frozenset({"coulomb_friction", "torque_offset"}):
+        "move in both directions over the same range of q",
+    frozenset({"coulomb_friction", "viscous_friction"}):
+        "move at several constant speeds in both directions",
+    frozenset({"position_dependent_torque", "torque_offset"}):
+        "cover a wider range of q",
+}
+
+
+def separating_experiment(a: set[str], b: set[str]) -> str:
+    """A sentence: what experiment would tell the causes ``a`` from the causes ``b`` apart."""
+    da, db = sorted(a - b), sorted(b - a)
+    for x in da:
+        for y in db:
+            s = _PAIRS.get(frozenset({x, y}))
+            if s:
+                return s
+    if da and db:
+        return (f"an experiment where {', '.join(DEPENDS.get(x, x) for x in da)} ({', '.join(da)}) and "
+                f"{', '.join(DEPENDS.get(y, y) for y in db)} ({', '.join(db)}) vary independently")
+    return "a longer or richer excitation of the joints involved"
+
+
+def _bins(x: np.ndarray, n: int) -> np.ndarray:
+    edges = np.unique(np.quantile(x, np.linspace(0, 1, n + 1)))
+    return edges
+
+
+def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None) -> tuple[float, int]:
+    """Held-out R² of a piecewise-constant prediction of ``r`` from ``x`` (bin means on the fit
+    rows); ``by`` (fit, held) splits the bins further (direction of motion). Returns (R², bins)."""
+    if np.std(xf) == 0:
+        return 0.0, 1
+    edges = _bins(xf, n_bins)
+    if len(edges) < 3:
+        return 0.0, 1
+    bf = np.clip(np.searchsorted(edges, xf, side="right") - 1, 0, len(edges) - 2)
+    bh = np.clip(np.searchsorted(edges, xh, side="right") - 1, 0, len(edges) - 2)
+    nb = len(edges) - 1
+    if by is not None:
+        bf = bf + nb * by[0]
+        bh = bh + nb * by[1]
+        nb *= 2
+    sums = np.bincount(bf, rf, nb)
+    cnt = np.bincount(bf, None, nb)
+    mean = np.where(cnt >= 5, sums / np.maximum(cnt, 1), 0.0)
+    pred = mean[bh]
+    den = float(np.sum(rh * rh))
+    if den <= 0:
+        return 0.0, nb
+    return 1.0 - float(np.sum((rh - pred) ** 2)) / den, nb
+
+
+def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
+    """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction."""
+    d = rows
+    rf, rh = r[:nf, j], r[nf:, j]
+    out = {}
+    for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j])):
+        out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
+    s = (d.dq[:, j] > 0).astype(int)
+    out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
+    return out
+
+
+def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
+                n_eff_held: np.ndarray | None = None) -> list[dict]:
+    """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
+    from hiro.analyses.diagnose import _main_frequency
+
+    out = []
+    for j, name in enumerate(joints):
+        rh = r_ext[nf:, j]
+        if len(rh) < 20:
+            continue
+        size = float(np.sqrt(np.mean(rh ** 2)))
+        ratio = size / float(sigma[j])
+        if ratio < UNEXPLAINED_RATIO:
+            continue
+        st = structure_r2(rows, r_ext, nf, j)
+        n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
+        best = max(st, key=lambda k: st[k][0])
+        r2, nb = st[best]
+        if r2 < max(UNEXPLAINED_R2, R2_CHANCE * nb / max(n_eff, 1.0)):
+            continue
+        out.append({"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
+                    "ratio": ratio, "structure": {k: round(v[0], 3) for k, v in st.items()},
+                    "strongest": best, "heldout_r2": r2,
+                    "main_frequency_hz": _main_frequency(rows.t[nf:], rh),
+                    "note": f"the residual left by the named causes is {ratio:.1f} x the noise and a function "
+                            f"of {best} predicts {100 * r2:.0f} % of it on held-out rows; no candidate "
+                            f"effect explains it"})
+    return out
+
+
+def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np.ndarray) -> list[dict]:
+    """For each named cause, another candidate on its joints that explains the data as well when
+    put in its place (joint refit): fit BIC within :data:`AMBIGUOUS_BIC`, held-out weighted RMS
+    within :data:`AMBIGUOUS_HELDOUT`. Cheap: linear refits on the first-order regressors."""
+    from hiro.analyses.diagnose import _family, _plausible_all, _snr, _total, MIN_SNR
+
+    if not causes or any(c.cand is None for c in causes):
+        return []
+    n_dof = r.shape[1]
+
+    def resid(cs):
+        ths = fitter.solve(cs)
+        out = r.copy()
+        for c, th in zip(cs, ths):
+            out -= fitter.contribution(c, th, n_dof)
+        return out, ths
+
+    base_cs = [c.cand for c in causes]
+    cur, _ = resid(base_cs)
+    k = sum(c.n_params for c in base_cs)
+    bic0, _ = _total(cur, nf, k, fitter.ne)
+    w = 1.0 / sigma
+    out = []
+    for i, c in enumerate(causes):
+        cols = c.cand.cols
+        h0 = float(np.sqrt(np.mean((cur[nf:][:, cols] * w[cols]) ** 2)))
+        best = None
+        for x in cands:
+            if x is c.cand or any(x is y for y in base_cs) or not len(np.intersect1d(x.cols, cols)):
+                continue
+            if x.where == c.where and _family(x.effect) == _family(c.effect):
+                continue  # a law of the same family: the parsimony rule decides, not an ambiguity
+            cs = list(base_cs)
+            cs[i] = x
+            new, ths = resid(cs)
+            if not _plausible_all(ctx, cs, ths):
+                continue
+            if _snr(fitter.contribution(x, ths[i], n_dof)[:nf], sigma) < MIN_SNR:
+                continue
+            bic, _ = _total(new, nf, k - c.cand.n_params + x.n_params, fitter.ne)
+            h = float(np.sqrt(np.mean((new[nf:][:, cols] * w[cols]) ** 2)))
+            if bic <= bic0 + AMBIGUOUS_BIC and h <= (1 + AMBIGUOUS_HELDOUT) * h0 and (best is None or bic < best[0]):
+                best = (bic, x, h)
+        if best is not None:
+            bic, x, h = best
+            out.append({"kept": [{"effect": c.effect, "where": c.where}],
+                        "alternative": [{"effect": x.effect, "where": x.where}],
+                        "evidence": {"delta_bic": bic - bic0, "heldout_wrms_kept": h0, "heldout_wrms_alternative": h},
+                        "separating_experiment": separating_experiment({c.effect}, {x.effect})})
+    return out
+
+
+def ambiguous_sets(kept: list, alternatives: list[dict]) -> list[dict]:
+    """The output-error alternatives (:func:`hiro.analyses.output_error._decide`) as ``ambiguous`` entries."""
+    out = []
+    ks = {c.effect for c in kept}
+    for a in alternatives:
+        alt = {c["effect"] for c in a["causes"]}
+        out.append({"kept": [{"effect": c.effect, "where": c.where} for c in kept],
+                    "alternative": [{"effect": c["effect"], "where": c["where"], "params": c["params"]}
+                                    for c in a["causes"]],
+                    "evidence": {"heldout_rms_kept": a["heldout_rms_kept"], "heldout_rms_alternative": a["heldout_rms"],
+                                 "unit": "rad", "delta_bic_eff": a["delta_bic_eff"]},
+                    "separating_experiment": separating_experiment(ks, alt)})
+    return out
+
+
+def verdicts(causes, unexpl, ambig) -> list[str]:
+    """Which verdicts apply: any of ``causes``, ``unexplained``, ``ambiguous``; else
+    ``["no significant effect"]``."""
+    out = [v for v, x in (("causes", causes), ("unexplained", unexpl), ("ambiguous", ambig)) if x]
+    return out or ["no significant effect"]
