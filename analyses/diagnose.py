@@ -160,16 +160,22 @@ class _Fitter:
         within each candidate's physical bounds; ``at``: current parameters, the unknowns are then
         the steps from them (a Gauss-Newton step, bounds shifted by ``−at``)."""
         r = self.r0 if r is None else r
-        nf, ncol = self.nf, r.shape[1]
+        nf = self.nf
         sizes = [c.phi.shape[2] for c in cands]
+        if not cands:
+            return []
+        # only the joint columns the candidates touch enter the problem
+        touched = np.unique(np.concatenate([np.asarray(c.cols, int) for c in cands]))
+        pos = {int(j): i for i, j in enumerate(touched)}
+        ncol = len(touched)
         X = np.zeros((nf, ncol, sum(sizes)))
         o = 0
         for c, k in zip(cands, sizes):
-            X[:, c.cols, o:o + k] += c.phi[:nf]
+            X[:, [pos[int(j)] for j in c.cols], o:o + k] += c.phi[:nf]
             o += k
-        w = 1.0 / self.sigma
+        w = 1.0 / self.sigma[touched]
         Xw = (X * w[None, :, None]).reshape(nf * ncol, -1)
-        yw = (r[:nf] * w[None, :]).reshape(-1)
+        yw = (r[:nf][:, touched] * w[None, :]).reshape(-1)
         lb = np.concatenate([c.lb if c.lb is not None else np.full(k, -np.inf) for c, k in zip(cands, sizes)])
         ub = np.concatenate([c.ub if c.ub is not None else np.full(k, np.inf) for c, k in zip(cands, sizes)])
         if at is not None:
@@ -183,12 +189,13 @@ class _Fitter:
             sol = np.linalg.lstsq(A, yw, rcond=None)[0]
             lo, hi = lb[used] * scale, ub[used] * scale
             if bounded and (np.any(sol < lo) or np.any(sol > hi)):
-                # the unconstrained optimum leaves the physical range: bounded least squares
+                # the unconstrained optimum leaves the physical range: bounded least squares, on
+                # the QR-reduced problem min ||R x − Qᵀy|| (the same minimiser, k rows)
                 from scipy.optimize import lsq_linear
 
+                Q, R = np.linalg.qr(A)
                 x0 = np.clip(sol, np.where(np.isfinite(lo), lo, -1e300), np.where(np.isfinite(hi), hi, 1e300))
-                res = lsq_linear(A, yw, bounds=(lo, hi), method="bvls" if A.shape[1] <= 8 else "trf",
-                                 lsmr_tol="auto")
+                res = lsq_linear(R, Q.T @ yw, bounds=(lo, hi), method="bvls")
                 sol = res.x if res.status >= 0 else x0
             theta[used] = sol / scale
         out, o = [], 0
@@ -230,8 +237,8 @@ MEASURED_REGRESSORS = {"time_delay"}
 
 def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:
     """Per joint effective sample sizes ``(n_eff fit, n_eff held-out)`` (:mod:`hiro.analyses.noise`)
-    of the residual of the *saturated* model: every candidate fitted at once (unbounded least
-    squares) on each part separately, so that what is left is the noise and what no candidate can
+    of the residual of the *saturated* model: every candidate regressor that reaches a joint
+    fitted at once to that joint's column (unbounded least squares) on each part separately, so that what is left is the noise and what no candidate can
     explain, not the effects still to be named. White noise gives ``n_eff ≈ n``; torque noise low-passed over 100 ms at
     1 kHz a few per cent of ``n``."""
     from hiro.analyses.noise import effective_n_columns
@@ -240,14 +247,20 @@ def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> t
 
     def saturated(part: slice) -> np.ndarray:
         rr = r[part]
-        if not cands or len(rr) < 10:
-            return rr
-        sub = [Candidate(c.effect, c.where, c.cols, c.phi[part], c.n_params, c.hyper) for c in cands
-               if c.effect not in MEASURED_REGRESSORS]
-        f = _Fitter(rr, len(rr), fitter.sigma)
         out = rr.copy()
-        for c, th in zip(sub, f.solve(sub, bounded=False)):
-            out -= f.contribution(c, th, n_dof)
+        if len(rr) < 10:
+            return out
+        for j in range(n_dof):  # joint by joint: each column on every regressor that reaches it
+            cols = [c.phi[part][:, list(c.cols).index(j), :] for c in cands
+                    if c.effect not in MEASURED_REGRESSORS and j in c.cols]
+            if not cols:
+                continue
+            A = np.concatenate(cols, axis=1)
+            sc = np.sqrt(np.mean(A * A, axis=0))
+            A = A[:, sc > 0] / sc[sc > 0]
+            if A.shape[1] == 0:
+                continue
+            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
         return out
 
     # each part fitted on itself: this estimates the noise's correlation, it selects nothing
