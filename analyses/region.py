@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.kinematics import so3_exp
+from hiro.rotations import exp as so3_exp
 from hiro.tooldesc import ToolSpec
 
 
@@ -27,16 +27,26 @@ class Region:
     joints: np.ndarray  # (P, k) tool joint values
 
 
+#: At most this many poses per analysis (1000 poses of the knife take ~2 s; 10⁵ take minutes and
+#: ~0.2 GB for the IK tables).
+MAX_POSES = 100_000
+
+
 def sample_region(spec: ToolSpec, n: int, seed: int = 0, joint_span: float | None = None) -> Region:
-    if n < 1:
-        from hiro.errors import HiroInputError
-        raise HiroInputError(f"--poses must be >= 1, got {n}")
+    """``n`` poses of ``spec``'s working region (module docstring), pose 0 nominal; ``seed`` >= 0.
+    ``joint_span`` overrides the sidecar's ``[region] joint_span``."""
+    from hiro.errors import HiroInputError
+    from hiro.checks import check_seed
+
+    if not 1 <= n <= MAX_POSES:
+        raise HiroInputError(f"--poses must be in [1, {MAX_POSES}], got {n}")
+    check_seed(seed)
     rng = np.random.default_rng(seed)
     reg = spec.region
     box = np.asarray(reg["box_half"], float)
     cone = math.radians(reg["cone_deg"])
     spin = math.radians(reg["spin_deg"])
-    span = float(reg.get("joint_span", 0.25) if joint_span is None else joint_span)
+    span = float(reg["joint_span"] if joint_span is None else joint_span)
     poses = np.repeat(spec.pose[None], n, axis=0)
     joints = np.array([[j.nominal for j in spec.joints]] * n, float).reshape(n, spec.k)
     R0 = spec.pose[:3, :3]
