@@ -54,7 +54,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.report is not None:
         check_report_folder(args.report, force=args.force, inputs=inputs)
     if args.json not in (None, "-"):
+        from hiro.outputs import check_output
+
         _check_json_out(Path(args.json), args.force, inputs)
+        check_output(args.json, "--json", force=args.force)
     diag = diagnose(args.log, args.model, heldout=args.heldout, progress_on=not args.quiet,
                     max_causes=args.max_causes)
     if args.json == "-":

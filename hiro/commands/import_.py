@@ -13,7 +13,9 @@ from hiro.commands._logout import new_log_path, write_and_report
 def _bam(args: argparse.Namespace) -> int:
     from hiro.analyses.bam import import_bam
 
-    out = new_log_path(args.out, args.force, inputs=(args.file,))
+    from hiro.outputs import check_output
+
+    out = new_log_path(check_output(args.out, "--out", force=args.force), args.force, inputs=(args.file,))
     log = import_bam(args.file)
     seg = log.sidecar.get("segments", [])
     summary = {"log": str(out), "rows": log.n, "model": log.sidecar["model"], "segments": seg}
