@@ -230,6 +230,77 @@ def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigm
             "heldout_reduction": red}
 
 
+def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray):
+    """The noise of each joint's residual when it is not white: ``(σ, (n_eff fit, n_eff held),
+    ρ₁)``, each (n_dof,).
+
+    The *noise residual* is what is left once every candidate regressor that reaches the joint
+    is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
+    joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
+    one backfitting pass, each part on itself): an effect (named or not) repeats with the state,
+    noise does not. Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
+    assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
+    sample sizes (:mod:`hiro.analyses.noise`) enter every likelihood and information criterion."""
+    from hiro.analyses.noise import autocorrelation, effective_n_columns
+
+    sat = saturated_residual(cands, r, nf, sigma_white)
+    for part in (slice(0, nf), slice(nf, None)):
+        for j in range(r.shape[1]):
+            x = sat[part, j]
+            d = rows.take(np.arange(len(rows.t))[part])
+            s = (d.dq[:, j] > 0).astype(int)
+            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
+                x = x - _bin_means(v, x, by)
+            sat[part, j] = x
+    rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
+    sigma = sigma_white / np.sqrt(1.0 - rho1)
+    return sigma, (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])), rho1
+
+
+NOISE_BINS = 12
+
+
+def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
+    """In-sample piecewise-constant fit of ``x`` on quantile bins of ``v`` (split by ``by``)."""
+    if np.std(v) == 0 or len(v) < 4 * n_bins:
+        return np.zeros_like(x)
+    edges = np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1)))
+    b = np.clip(np.searchsorted(edges, v, side="right") - 1, 0, max(0, len(edges) - 2))
+    nb = max(1, len(edges) - 1)
+    if by is not None:
+        b = b + nb * by
+        nb *= 2
+    cnt = np.bincount(b, None, nb)
+    mean = np.bincount(b, x, nb) / np.maximum(cnt, 1)
+    return mean[b]
+
+
+def saturated_residual(cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray) -> np.ndarray:
+    """The residual left when every candidate regressor reaching a joint is fitted to that joint's
+    column (unbounded least squares), each part (fit rows, held-out rows) on itself."""
+    n_dof = r.shape[1]
+
+    def saturated(part: slice) -> np.ndarray:
+        rr = r[part]
+        out = rr.copy()
+        if len(rr) < 10:
+            return out
+        for j in range(n_dof):
+            cols = [c.phi[part][:, list(c.cols).index(j), :] for c in cands
+                    if c.effect not in MEASURED_REGRESSORS and j in c.cols]
+            if not cols:
+                continue
+            A = np.concatenate(cols, axis=1)
+            sc = np.sqrt(np.mean(A * A, axis=0))
+            A = A[:, sc > 0] / sc[sc > 0]
+            if A.shape[1] == 0:
+                continue
+            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
+        return out
+
+    return np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
+
+
 #: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
 #: saturated model of :func:`effective_sizes`, where they would absorb (and colour) the noise.
 MEASURED_REGRESSORS = {"time_delay"}
@@ -747,19 +818,31 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     tau_id = nominal.combine(base, jac, rows.F)
     r = rows.tau - tau_id
     effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
-    sigma = noise_scale(r[:nf], tau_id[:nf], effort)
-    ratio = rms(r[:nf], axis=0) / sigma
+    sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
     n_dof = len(nominal.joints)
+    ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
+    cheap: list[Candidate] = []
+    for etype in LIBRARY:
+        if etype.expensive:
+            continue
+        for c in etype.candidates(ctx):
+            if len(c.cols) and not any(_same_signature(c, o) for o in cheap):
+                c.lb, c.ub = etype.bounds(ctx, c)
+                cheap.append(c)
+    # noise that is not white: its lag-1 correlation and effective sample size, from what neither
+    # the cheap candidates nor a piecewise-constant function of the joint's state explain
+    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white)
+    ratio = rms(r[:nf], axis=0) / sigma
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
     own = _own_joints(nominal)
     screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
-    ctx = Context(nominal, rows, tau_id, screen, screen_s, base, jac)
+    ctx.screen_cols, ctx.screen_sensors = screen, screen_s
     progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
-    cands: list[Candidate] = []
+    cands: list[Candidate] = [c for c in cheap if c.cols[0] in screen]
     for etype in LIBRARY:
+        if not etype.expensive:
+            continue
         for c in etype.candidates(ctx):
-            if etype.scope == "joint" and not etype.expensive and c.cols[0] not in screen:
-                continue
             if len(c.cols) and not any(_same_signature(c, o) for o in cands):
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
@@ -768,13 +851,11 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     if data.passive:
         from hiro.analyses.verdicts import ambiguous_sets
 
-        ne = effective_sizes(_Fitter(r, nf, sigma), cands, r, nf)
         causes, alts = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
         ambiguous = ambiguous_sets(causes, alts)
     else:
         from hiro.analyses.verdicts import ambiguous_swaps
 
-        ne = effective_sizes(_Fitter(r, nf, sigma), cands, r, nf)
         if ne is not None:
             progress("effective sample size per joint (fit): " + ", ".join(
                 f"{nominal.joints[i]} {ne[0][i]:.0f}" for i in range(n_dof) if i in screen) + f" of {nf}", progress_on)
@@ -844,6 +925,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     if heldout is not None:
         info["heldout_log"] = str(heldout.path)
     info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
+    info["noise_lag1_correlation"] = {j: float(rho1[i]) for i, j in enumerate(nominal.joints)}
     if ne is not None:
         info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},
                                      "heldout": {j: float(ne[1][i]) for i, j in enumerate(nominal.joints)}}

@@ -16,6 +16,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 #: A joint's held-out residual RMS above this multiple of its noise scale may be unexplained.
@@ -25,6 +27,11 @@ UNEXPLAINED_RATIO = 2.0
 UNEXPLAINED_R2 = 0.2
 R2_CHANCE = 4.0
 N_BINS = 12
+#: Above this multiple of the noise the held-out residual is unexplained whatever its structure
+#: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnose.noise_model`).
+UNEXPLAINED_STRONG = 4.0
+#: Fine position bins (a cogging or cable ripple of short period).
+N_FINE_BINS = 48
 AMBIGUOUS_BIC = 10.0
 AMBIGUOUS_HELDOUT = 0.05
 
@@ -94,11 +101,16 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None) -> tuple[float, int]:
     sums = np.bincount(bf, rf, nb)
     cnt = np.bincount(bf, None, nb)
     mean = np.where(cnt >= 5, sums / np.maximum(cnt, 1), 0.0)
-    pred = mean[bh]
-    den = float(np.sum(rh * rh))
+    # only held-out rows inside the range the fit rows cover, in a bin they populate
+    inside = (xh >= xf.min()) & (xh <= xf.max()) & (cnt[bh] >= 5)
+    if inside.sum() < max(20, 0.2 * len(xh)):
+        return 0.0, nb
+    pred = mean[bh][inside]
+    y = rh[inside]
+    den = float(np.sum(y * y))
     if den <= 0:
         return 0.0, nb
-    return 1.0 - float(np.sum((rh - pred) ** 2)) / den, nb
+    return 1.0 - float(np.sum((y - pred) ** 2)) / den, nb
 
 
 def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
@@ -108,6 +120,8 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     out = {}
     for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j])):
         out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
+    if nf >= 10 * N_FINE_BINS:
+        out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS)
     s = (d.dq[:, j] > 0).astype(int)
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
     return out
@@ -125,21 +139,34 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
             continue
         size = float(np.sqrt(np.mean(rh ** 2)))
         ratio = size / float(sigma[j])
-        if ratio < UNEXPLAINED_RATIO:
+        ratio_fit = float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j])
+        if ratio < UNEXPLAINED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
             continue
         st = structure_r2(rows, r_ext, nf, j)
         n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
         best = max(st, key=lambda k: st[k][0])
         r2, nb = st[best]
-        if r2 < max(UNEXPLAINED_R2, R2_CHANCE * nb / max(n_eff, 1.0)):
+        # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
+        structured = ratio >= UNEXPLAINED_RATIO and r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
+        if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
+        corr = {}
+        for nm, x in (("q", rows.q[nf:, j]), ("dq", rows.dq[nf:, j]), ("ddq", rows.ddq[nf:, j]),
+                      ("tau", rows.tau[nf:, j]), ("|tau|", np.abs(rows.tau[nf:, j])), ("t", rows.t[nf:])):
+            if np.std(x) > 0 and np.std(rh) > 0:
+                corr[nm] = round(float(np.corrcoef(x, rh)[0, 1]), 3)
         out.append({"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
-                    "ratio": ratio, "structure": {k: round(v[0], 3) for k, v in st.items()},
-                    "strongest": best, "heldout_r2": r2,
+                    "ratio": ratio, "ratio_fit_rows": ratio_fit, "structure": {k: round(v[0], 3) for k, v in st.items()},
+                    "correlation": corr, "strongest": best if structured else
+                    max(corr, key=lambda k: abs(corr[k]), default="-"), "heldout_r2": r2,
                     "main_frequency_hz": _main_frequency(rows.t[nf:], rh),
-                    "note": f"the residual left by the named causes is {ratio:.1f} x the noise and a function "
-                            f"of {best} predicts {100 * r2:.0f} % of it on held-out rows; no candidate "
-                            f"effect explains it"})
+                    "note": (f"the residual left by the named causes is {ratio:.1f} x the noise and a function "
+                             f"of {best} predicts {100 * r2:.0f} % of it on held-out rows" if structured else
+                             f"the residual left by the named causes is {max(ratio, ratio_fit):.1f} x the noise on the "
+                             f"{'held-out' if ratio >= ratio_fit else 'fit'} rows and does not repeat on the "
+                             f"{'fit' if ratio >= ratio_fit else 'held-out'} rows (it shows where one part goes "
+                             f"beyond the other)")
+                            + "; no candidate effect explains it"})
     return out
 
 

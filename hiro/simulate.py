@@ -64,6 +64,9 @@ class Plant:
 
     modify: Callable | None = None
     extra_torque: Callable | None = None
+    #: ``actuator(tau_cmd) -> tau_applied`` (n_dof,): what the actuator really applies for the
+    #: commanded (logged) torque, e.g. a saturation.
+    actuator: Callable | None = None
 
 
 def multisine(rng: np.random.Generator, n: int, *, k: int = N_SINES, f_min: float = F_MIN, f_max: float = F_MAX):
@@ -217,7 +220,8 @@ def _run(sk, world, q0, amp, duration, seed, dt, plant, progress, read_sensors, 
         QD[k] = qr
         TAU[k] = k_c * (qr - Q[k]) + c_c * (dqr - V[k]) + np.asarray(sk.getGravityForces())
         extra = np.zeros(n) if plant is None or plant.extra_torque is None else plant.extra_torque(Q[k], V[k])
-        sk.setForces(TAU[k] + extra)
+        applied = TAU[k] if plant is None or plant.actuator is None else plant.actuator(TAU[k])
+        sk.setForces(applied + extra)
         world.step()
         Q[k + 1], V[k + 1] = sk.getPositions(), sk.getVelocities()
         if read_sensors:
