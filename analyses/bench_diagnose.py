@@ -27,6 +27,11 @@ def add_arguments(p) -> None:
     p.add_argument("--start", type=int, default=1000, help="first seed (default 1000)")
     p.add_argument("--duration", type=float, default=6.0, help="log duration of a draw [s] (default 6)")
     p.add_argument("--long", type=float, default=60.0, help="duration of the timed 1 kHz HIRO log [s] (default 60)")
+    p.add_argument("--adversarial", type=int, default=0, metavar="N",
+                   help="also N draws of the adversarial generator (perturbed plant, coloured quantised noise, "
+                        "effects outside the vocabulary) and N//5 clean adversarial logs")
+    p.add_argument("--seed", type=int, default=None,
+                   help="first adversarial seed (default: random, printed)")
     p.add_argument("--quiet", action="store_true", help="no per-draw lines on stderr")
 
 
@@ -51,12 +56,52 @@ def bam_free_swings(tmp: Path) -> dict:
     return out
 
 
+def adversarial(n: int, start: int, duration: float, say) -> dict:
+    """Hit rates on the adversarial generator (:mod:`hiro.analyses.diagnose_adversarial`)."""
+    from hiro.analyses.diagnose import diagnose
+    from hiro.analyses.diagnose_adversarial import draw_adversarial, score_adversarial
+
+    exact = family = n_in = n_out = out_ok = fp = 0
+    for i in range(n):
+        case = draw_adversarial(start + i, duration=duration)
+        dg = diagnose(case.log, keep_series=False)
+        sc = score_adversarial(case, dg)
+        exact += sc["exact"]
+        family += sc["family"]
+        if sc["outside"]:
+            n_out += 1
+            out_ok += sc["outside_ok"]
+        else:
+            n_in += 1
+        say(f"  adversarial {i + 1}/{n} seed {start + i} {case.setup}: hidden {sc['hidden']} named {sc['named']} "
+            f"unexplained {sc['unexplained']} {'EXACT' if sc['exact'] else ('FAMILY' if sc['family'] else 'MISS')}")
+    n_clean = max(1, n // 5)
+    for i in range(n_clean):
+        case = draw_adversarial(start + 500_000 + i, duration=duration, clean=True)
+        dg = diagnose(case.log, keep_series=False)
+        bad = bool(dg.causes) or bool(dg.unexplained)
+        fp += bad
+        say(f"  adversarial clean {i + 1}/{n_clean} seed {start + 500_000 + i} {case.setup}: named "
+            f"{sorted(dg.names()) or 'nothing'}, unexplained {[u['where'] for u in dg.unexplained] or 'none'}")
+    return {"adversarial seed": start, "adversarial draws": n, "adversarial exact": f"{exact}/{n}",
+            "adversarial family+place": f"{family}/{n}",
+            "adversarial outside the vocabulary reported unexplained": f"{out_ok}/{n_out}",
+            "adversarial clean logs (coloured, quantised noise) with a cause or unexplained": f"{fp}/{n_clean}"}
+
+
 def run(args) -> dict:
     from hiro.analyses.diagnose import diagnose
     from hiro.analyses.diagnose_hidden import draw, score
     from hiro.logfile import write_log
 
     say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    adv = {}
+    if args.adversarial > 0:
+        import random
+
+        seed = args.seed if args.seed is not None else random.randrange(1, 10**6)
+        say(f"  adversarial seed {seed} (repeat with --seed {seed})")
+        adv = adversarial(args.adversarial, seed, args.duration, say)
     hits = found = 0
     per_setup: dict[str, list[int]] = {}
     t_diag = []
@@ -102,4 +147,5 @@ def run(args) -> dict:
             result[f"{args.long:g} s 1 kHz {len(case.log.joints)}-joint log: diagnose time [s]"] = time.perf_counter() - t0
             result["long log: hidden / named"] = (f"{[(h.effect, h.where) for h in case.hidden]} / {sorted(dg.names())}")
         result.update(bam_free_swings(tmp))
+    result.update(adv)
     return result

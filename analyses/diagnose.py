@@ -866,19 +866,31 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
         ambiguous = ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma)
     # ---- extended model and replays
-    extended = Replay(setup, nominal.sensors)
-    for c in causes:
-        BY_NAME[c.effect].apply(extended, c.where, c.params, rows)
+    from hiro.analyses.verdicts import partial_causes, unexplained, verdicts
+
+    extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
     r_ext = extended.residual(rows)
+    unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+    # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
+    drop = partial_causes(causes, unexpl, nominal.joints)
+    if drop:
+        for c in drop:
+            progress(f"{c.effect} at {c.where} moved to the unexplained residual it only partly fits", progress_on)
+        causes = [c for c in causes if c not in drop]
+        extended = _extended(setup, nominal.sensors, causes, rows)
+        r_ext = extended.residual(rows)
+        unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+        for u in unexpl:
+            tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
+                     for c in drop if c.where == u["where"]]
+            if tried:
+                u["partly_fitted_by"] = tried
     f_nom = nominal.forward(data, "held")
     f_ext = extended.forward(data, "held")
     f_all = nominal.forward(data, "all") if data.passive else None
     s_nom = nominal.sensor_residual(rows, r, jac)
     s_ext = extended.sensor_residual(rows, r_ext)
-    from hiro.analyses.verdicts import unexplained, verdicts
-
-    unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
     nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
     ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
     for i, j in enumerate(nominal.joints):
@@ -925,6 +937,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     if heldout is not None:
         info["heldout_log"] = str(heldout.path)
     info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
+    info["split"] = data.split
+    if data.split_warning:
+        info["split_warning"] = data.split_warning
     info["noise_lag1_correlation"] = {j: float(rho1[i]) for i, j in enumerate(nominal.joints)}
     if ne is not None:
         info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},

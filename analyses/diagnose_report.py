@@ -80,6 +80,10 @@ def summary_text(diag) -> str:
                      f"every torque known"
                      + (f", evenly thinned to at most {info['max_rows_per_part']} per part)"
                         if used < info["rows_analysable"] else ")"))
+    if info.get("split"):
+        lines.append(f"split: {info['split']}")
+    if info.get("split_warning"):
+        lines.append(f"WARNING: {info['split_warning']}")
     lines += [f"filter: {info['filter']}", "", "What the nominal model gets wrong (inverse dynamics, held-out RMS):"]
     tau = diag.nominal["tau"]
     ranked = sorted(tau, key=lambda j: -(tau[j]["heldout"] / tau[j]["noise"] if tau[j]["noise"] else 0))

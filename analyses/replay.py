@@ -221,13 +221,16 @@ class Data:
     t_split: float
     masks: dict | None = None  # part -> bool mask over the full series (interleaved blocks)
     n_analysable: int = 0  # moving rows in both parts before the even thinning to max_rows per part
+    split: str = ""  # how the rows were split (halves in time, alternating blocks, the held-out log)
+    split_warning: str | None = None  # what the split cannot separate, when it is unbalanced
 
     def take(self, idx: np.ndarray) -> "Data":
         """A view of the rows ``idx`` (full series unchanged)."""
         g = lambda a: a[idx]  # noqa: E731
         return Data(self.joints, g(self.t), g(self.q), g(self.dq), g(self.ddq), g(self.tau), g(self.dtau),
                     {s: g(v) for s, v in self.F.items()}, np.arange(0), np.arange(0), self.dt, self.passive,
-                    self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split, self.masks)
+                    self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split, self.masks,
+                    self.n_analysable, self.split, self.split_warning)
 
 
 GAP_S = 1.0
@@ -324,7 +327,12 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     passive = bool(np.all(tau == 0.0))
     masks = None
     t_split = float(tt[split]) if split < len(tt) else float(tt[-1])
-    if passive and split_at is None:
+    split_note = "halves in time" if split_at is None else "the held-out log"
+    unbalanced = split_at is None and not passive and not _balanced(dq, q, fit_rows, held_rows)
+    if unbalanced:
+        split_note = (f"alternating {BLOCK_S:g} s blocks (the halves in time differ in direction of motion "
+                      f"or range of q)")
+    if (passive or unbalanced) and split_at is None:
         # one passive log: alternate blocks of BLOCK_S for fit and held-out, so that both parts see
         # the large and the small swings (a free swing decays; halves in time would not)
         blk = np.floor((tt - tt[rows[0]]) / BLOCK_S).astype(int)
@@ -334,12 +342,40 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         t_split = float("nan")
         if len(fit_rows) < 10 or len(held_rows) < 10:
             raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
+    warning = None
+    if split_at is None and not _balanced(dq, q, fit_rows, held_rows):
+        warning = ("the fit and held-out parts differ in direction of motion or range of q: the held-out "
+                   "test cannot separate direction-dependent laws (Coulomb friction, asymmetry) from an "
+                   "offset, nor position-dependent laws outside the fitted range")
     n_analysable = len(fit_rows) + len(held_rows)
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
-                tt, q, dq, tau, Fi, t_split, masks, n_analysable)
+                tt, q, dq, tau, Fi, t_split, masks, n_analysable, split_note, warning)
     return data
+
+
+#: Split balance: per moving joint, the share of rows with q̇ > 0 may differ by at most this much
+#: between the parts, and each part's q range must cover this fraction of the other's.
+BALANCE_DIRECTION = 0.3
+BALANCE_RANGE = 0.6
+
+
+def _balanced(dq: np.ndarray, q: np.ndarray, fit_rows: np.ndarray, held_rows: np.ndarray) -> bool:
+    """Do both parts see both directions of motion and the same range of q on every joint that moves?"""
+    if len(fit_rows) < 10 or len(held_rows) < 10:
+        return True
+    for j in range(dq.shape[1]):
+        vf, vh = dq[fit_rows, j], dq[held_rows, j]
+        if max(np.abs(vf).max(), np.abs(vh).max()) < 2 * V_STILL:
+            continue
+        if abs(float(np.mean(vf > 0)) - float(np.mean(vh > 0))) > BALANCE_DIRECTION:
+            return False
+        qf, qh = q[fit_rows, j], q[held_rows, j]
+        lo, hi = max(qf.min(), qh.min()), min(qf.max(), qh.max())
+        if hi - lo < BALANCE_RANGE * max(np.ptp(qf), np.ptp(qh), 1e-12):
+            return False
+    return True
 
 
 class Replay:

@@ -170,6 +170,25 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
     return out
 
 
+#: A cause on a joint left ``unexplained`` that cuts that joint's held-out residual by less than
+#: this is moved into the unexplained entry (it fits a part of something it does not describe).
+PARTIAL_REDUCTION = 0.5
+
+
+def partial_causes(causes, unexpl: list[dict], joints: list[str]) -> list:
+    """The named causes that act only on a joint reported ``unexplained`` and explain less than
+    :data:`PARTIAL_REDUCTION` of its held-out residual."""
+    bad = {u["where"] for u in unexpl}
+    out = []
+    for c in causes:
+        vis = [joints[i] for i in (c.visible if c.visible is not None else [])]
+        on = set(vis) or {c.where}
+        red = c.evidence.get("heldout_reduction", 1.0)
+        if on <= bad and red is not None and red < PARTIAL_REDUCTION:
+            out.append(c)
+    return out
+
+
 def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np.ndarray) -> list[dict]:
     """For each named cause, another candidate on its joints that explains the data as well when
     put in its place (joint refit): fit BIC within :data:`AMBIGUOUS_BIC`, held-out weighted RMS
