@@ -1,0 +1,249 @@
+"""Issue 9: no self-fitting regressors, bounded physical ranges, coloured noise, a split that
+respects the data, the unexplained / ambiguous verdicts, and an adversarial generator whose plant
+is not the diagnosis model (seed random per run, printed)."""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import pytest
+from scipy.signal import lfilter
+
+from hiro.analyses.diagnose import diagnose
+from hiro.analyses.effects import BY_NAME, LIBRARY, LOAD_MU_MAX, Candidate, Context
+
+
+# ---- effective sample size --------------------------------------------------------------------
+
+def test_effective_sample_size_of_coloured_noise():
+    from hiro.analyses.noise import effective_n
+
+    rng = np.random.default_rng(3)
+    n = 20000
+    assert effective_n(rng.normal(size=n)) > 0.9 * n
+    for a in (0.8, 0.95):
+        x = lfilter([1.0], [1.0, -a], rng.normal(size=n))
+        assert effective_n(x) == pytest.approx(n * (1 - a) / (1 + a), rel=0.25)  # AR(1): n (1−a)/(1+a)
+
+
+# ---- every regressor against a finite difference of the replay ---------------------------------
+
+def _context(log, max_rows=300):
+    from hiro.analyses.replay import Replay, prepare, resolve_model
+
+    setup = resolve_model(log)
+    rp = Replay(setup, [s for s in log.sensors if s in log.f])
+    data = prepare(log, rp.joints, max_rows=max_rows)
+    rows = data.take(np.concatenate([data.fit, data.held]))
+    tau_id = rp.inverse_dynamics(rows.q, rows.dq, rows.ddq, rows.F)
+    return setup, rp, rows, Context(rp, rows, tau_id, set(range(len(rp.joints))), set(rp.sensors))
+
+
+@pytest.fixture(scope="module")
+def contexts():
+    from hiro.analyses.diagnose_hidden import draw
+
+    pend = draw(7501, duration=2.0, setups=("pendulum",), clean=True).log
+    knife = draw(7502, duration=1.5, setups=("hiro3+knife",), clean=True).log
+    return {"pendulum": _context(pend), "knife": _context(knife, 150)}
+
+
+@pytest.mark.parametrize("effect", [e.name for e in LIBRARY])
+def test_regressor_matches_the_replay_by_finite_difference(contexts, effect):
+    """Φ θ (the first-order signature) equals the change of the exact replay's residual when the
+    effect is applied with small parameters θ: r_nominal − r_extended ≈ Φ θ."""
+    from hiro.analyses.replay import Replay
+
+    etype = BY_NAME[effect]
+    key = "knife" if etype.scope == "sensor" else "pendulum"
+    setup, rp, rows, ctx = contexts[key]
+    if effect == "mass_error" and key == "pendulum":
+        ctx.screen_cols = set(range(len(rp.joints)))
+    cands = [c for c in etype.candidates(ctx) if len(c.cols)]
+    if key == "knife":
+        cands = [c for c in cands if c.where.startswith("index")] or cands
+    assert cands, effect
+    c = cands[0]
+    lb, ub = etype.bounds(ctx, c)
+    r0 = rp.residual(rows)
+    phi_full = np.zeros_like(r0)
+    scale = np.sqrt(np.mean(c.phi ** 2, axis=(0, 1)))
+    # θ small: 1e-3 of the residual's size per regressor, inside the physical range
+    theta = np.clip(1e-3 * np.sqrt(np.mean(r0 ** 2)) / np.maximum(scale, 1e-300), lb * 0.5, np.minimum(ub, 1e300))
+    theta = np.where(theta == 0, 0.5 * np.minimum(ub, 1e-3 / np.maximum(scale, 1e-300)), theta)
+    phi_full[:, c.cols] = c.phi @ theta
+    ext = Replay(setup, rp.sensors)
+    etype.apply(ext, c.where, etype.params(theta, c.hyper, ctx, c.where), rows)
+    diff = r0 - ext.residual(rows)
+    assert np.sqrt(np.mean(phi_full ** 2)) > 0
+    print(effect, c.where, theta)
+    err = np.sqrt(np.mean((diff - phi_full) ** 2)) / np.sqrt(np.mean(phi_full ** 2))
+    assert err < 0.05, (effect, c.where, err)
+
+
+# ---- no regressor made of the signal it explains -------------------------------------------------
+
+def test_load_dependent_friction_uses_the_models_torque(contexts):
+    """Two logs with the same motion and different measured torques give the same load-friction
+    regressor: it is built from the model's inverse dynamics, not from τ_meas."""
+    setup, rp, rows, ctx = contexts["pendulum"]
+    other = rows.take(np.arange(len(rows.t)))
+    other.tau = rows.tau + np.random.default_rng(0).normal(0, 0.5, rows.tau.shape)
+    ctx2 = Context(rp, other, ctx.tau_id, ctx.screen_cols, ctx.screen_sensors, ctx.base, ctx.jac)
+    a = BY_NAME["load_dependent_friction"].candidates(ctx)[0].phi
+    b = BY_NAME["load_dependent_friction"].candidates(ctx2)[0].phi
+    assert np.array_equal(a, b)
+    expect = np.abs(ctx.tau_id[:, 0]) * np.tanh(rows.dq[:, 0] / 0.02)
+    assert np.allclose(a[:, 0, 0], expect)
+
+
+def test_bounded_fit_stays_in_the_physical_range():
+    """The joint least squares is bounded (lsq_linear): a residual that wants μ = 0.9 gets
+    μ = LOAD_MU_MAX, one that wants a negative Coulomb friction gets 0."""
+    from hiro.analyses.diagnose import _Fitter
+
+    rng = np.random.default_rng(1)
+    x = rng.uniform(0.5, 1.5, 500) * np.sign(rng.normal(size=500))
+    c1 = Candidate("load_dependent_friction", "j", np.array([0]), x[:, None, None], 1,
+                   lb=np.zeros(1), ub=np.full(1, LOAD_MU_MAX))
+    c2 = Candidate("coulomb_friction", "j", np.array([1]), np.sign(x)[:, None, None], 1,
+                   lb=np.zeros(1), ub=np.full(1, np.inf))
+    r = np.column_stack([0.9 * x, -0.2 * np.sign(x)]) + rng.normal(0, 1e-3, (500, 2))
+    th = _Fitter(r, 400, np.ones(2)).solve([c1, c2])
+    assert th[0][0] == pytest.approx(LOAD_MU_MAX) and th[1][0] == pytest.approx(0.0, abs=1e-12)
+    free = _Fitter(r, 400, np.ones(2)).solve([c1, c2], bounded=False)
+    assert free[0][0] == pytest.approx(0.9, abs=0.01) and free[1][0] == pytest.approx(-0.2, abs=0.01)
+
+
+# ---- the slow sweep of issue 9 ---------------------------------------------------------------------
+
+def _sweep_log(seed, f_c=0.07, k=0.05, ripple=0.003, period=0.3, rate=200.0, T=10.0):
+    """One joint (the servo pendulum's URDF, gravity 0 in the sidecar: a horizontal rotor), a slow
+    sweep forward then back at 200 Hz; the plant (inertia perturbed 0.2 %) with Coulomb friction
+    f_c [N m] (sharp sign) and a cable torque k (q − 0.1) + ripple sin(2π q / period + φ); torque
+    noise low-passed over 100 ms (2 mN m RMS), 12-bit encoder."""
+    from hiro.analyses.effects import scale_body
+    from hiro.logfile import Log
+    from hiro.model import load_skeleton
+    from hiro.params import params_dir
+
+    rng = np.random.default_rng(seed)
+    sk = load_skeleton(params_dir() / "bam_xl330_pendulum.urdf")
+    sk.setGravity(np.zeros(3))
+    for i in range(sk.getNumBodyNodes()):
+        scale_body(sk.getBodyNode(i), 1 + 0.002 * rng.uniform(-1, 1))
+    t = np.arange(0, 2 * T, 1 / rate)
+    w = np.pi / T
+    q, dq, ddq = -np.cos(w * t), w * np.sin(w * t), w * w * np.cos(w * t)
+    tau = np.empty_like(t)
+    for i in range(len(t)):
+        sk.setPositions([q[i]]); sk.setVelocities([dq[i]]); sk.setAccelerations([ddq[i]])
+        sk.computeInverseDynamics(False, True, False)
+        tau[i] = sk.getForces()[0]
+    tau += f_c * np.sign(dq) + k * (q - 0.1) + ripple * np.sin(2 * np.pi * q / period + rng.uniform(0, 2 * np.pi))
+    e = lfilter([1.0], [1.0, -np.exp(-1 / rate / 0.1)], rng.normal(size=len(t)))
+    tau += 2e-3 * e / np.sqrt(np.mean(e * e))
+    res = 2 * np.pi / 4096
+    qm = np.round((q + rng.normal(0, 2e-5, len(t))) / res) * res
+    return Log(t=t, q={"servo": qm}, dq={"servo": dq}, tau={"servo": tau},
+               sidecar={"model": "bam-xl330", "gravity": [0.0, 0.0, 0.0]})
+
+
+def test_slow_sweep_names_coulomb_and_the_cable_not_load_friction():
+    seed = random.randrange(10**6)
+    print(f"sweep seed {seed}")
+    d = diagnose(_sweep_log(seed), keep_series=False)
+    got = {c.effect: c.params for c in d.causes}
+    assert "load_dependent_friction" not in got, (seed, got)
+    assert "coulomb_friction" in got and got["coulomb_friction"]["f_c"] == pytest.approx(0.07, rel=0.15), (seed, got)
+    assert "position_dependent_torque" in got and got["position_dependent_torque"]["k"] == pytest.approx(0.05, rel=0.3)
+    # forward then back: halves in time would hold one direction each; the split saw it
+    assert "blocks" in d.info["split"], d.info["split"]
+
+
+def test_split_halves_that_differ_in_direction_are_rebalanced():
+    from hiro.analyses.replay import prepare
+
+    log = _sweep_log(5)
+    data = prepare(log, ["servo"])
+    for part in (data.fit, data.held):
+        up = np.mean(data.dq[part, 0] > 0)
+        assert 0.3 < up < 0.7, up
+
+
+# ---- unexplained and ambiguous ------------------------------------------------------------------------
+
+def test_cogging_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
+    from hiro.analyses.diagnose_adversarial import draw_adversarial
+
+    seed = random.randrange(10**6)
+    print(f"outside-vocabulary seed {seed}")
+    case = None
+    for s in range(seed, seed + 50):  # the first draw of a cogging torque on the pendulum
+        c = draw_adversarial(s, duration=4.0, setups=("pendulum",), outside=True)
+        if c.hidden and c.hidden[0].effect == "cogging_torque":
+            case = c
+            break
+    assert case is not None
+    d = diagnose(case.log, keep_series=False)
+    assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained, d.names())
+    assert not d.causes, (s, d.names())
+    u = d.unexplained[0]
+    assert u["ratio"] > 2 and set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
+    assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
+
+
+def test_separating_experiment_names_what_differs():
+    from hiro.analyses.verdicts import separating_experiment
+
+    assert "frequenc" in separating_experiment({"armature"}, {"position_dependent_torque"})
+    assert "both directions" in separating_experiment({"coulomb_friction"}, {"torque_offset"})
+    assert "acceleration" in separating_experiment({"armature", "x"}, {"time_delay"})
+
+
+def test_bam_kp400_names_armature_and_says_what_is_ambiguous():
+    """Fitted on the kp 400 drop and held out on kp 100: the armature is within 10 % of BAM's
+    published M1 value; a negative spring explains the swing almost as well, and the JSON says so,
+    with the experiment that would tell them apart."""
+    import json
+
+    from hiro.analyses.bam import DATA, drop_logs, import_bam
+
+    m1 = json.loads((DATA / "params" / "m1.json").read_text())
+    a, b = (import_bam(f) for f in drop_logs())
+    d = diagnose(b, heldout=a, keep_series=False)
+    arm = {c.effect: c.params for c in d.causes}["armature"]["I_a"]
+    assert arm == pytest.approx(m1["armature"], rel=0.10)
+    assert "ambiguous" in d.verdicts
+    alts = [{c["effect"] for c in x["alternative"]} for x in d.ambiguous]
+    assert any("position_dependent_torque" in x or "encoder_offset" in x for x in alts), alts
+    assert all(x["separating_experiment"] for x in d.ambiguous)
+
+
+# ---- the adversarial generator ----------------------------------------------------------------------
+
+def test_adversarial_clean_logs_give_no_cause():
+    """A plant perturbed within the stated tolerances, coloured and quantised noise: no cause, no
+    unexplained residual."""
+    from hiro.analyses.diagnose_adversarial import draw_adversarial
+
+    seed = random.randrange(10**6)
+    print(f"adversarial clean seed {seed}")
+    for s, setup in ((seed, "pendulum"), (seed + 1, "hiro3")):
+        case = draw_adversarial(s, duration=4.0, setups=(setup,), clean=True)
+        d = diagnose(case.log, keep_series=False)
+        assert not d.causes and not d.unexplained, (s, setup, d.names(), d.unexplained)
+
+
+def test_adversarial_effects_are_named():
+    from hiro.analyses.diagnose_adversarial import draw_adversarial, score_adversarial
+
+    seed = random.randrange(10**6)
+    print(f"adversarial seed {seed}")
+    res = []
+    for i in range(3):
+        case = draw_adversarial(seed + i, duration=4.0, setups=("pendulum",), outside=False)
+        sc = score_adversarial(case, diagnose(case.log, keep_series=False))
+        res.append((seed + i, sc["hidden"], sc["named"], sc["exact"], sc["family"]))
+    assert sum(r[4] for r in res) >= 2, res
