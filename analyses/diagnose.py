@@ -781,32 +781,43 @@ def _signal_rms(replay: Replay, rows: Data, nf: int, r: np.ndarray, fwd: tuple, 
 
 def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
              progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
-             keep_series: bool = True) -> Diagnosis:
+             keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
     """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
     that is the held-out part (instead of the second half of ``log``). Raises
     :class:`hiro.errors.HiroInputError` on bad input."""
     from hiro.analyses.replay import concat_logs
 
+    from hiro.analyses.replay import concat_many, sidecar_gravity
+
     t0 = time.perf_counter()
-    if not isinstance(log, Log):
-        progress(f"reading {log}", progress_on)
-        log = read_log(log)
-    log_path = str(log.path)
+
+    def read(x, what):
+        if isinstance(x, Log):
+            return x
+        progress(f"reading {what} {x}", progress_on)
+        return read_log(x)
+
+    logs = [read(x, "log") for x in (log if isinstance(log, (list, tuple)) else [log])]
+    held_logs = [] if heldout is None else [read(x, "held-out log") for x in
+                                            (heldout if isinstance(heldout, (list, tuple)) else [heldout])]
+    log = logs[0]
+    log_path = ", ".join(str(lg.path) for lg in logs)
     setup = resolve_model(log, model)
     nominal = Replay(setup, [s for s in log.sensors if s in log.f])
-    check_against_model(log, nominal.skel)
-    split_at = None
-    if heldout is not None:
-        if not isinstance(heldout, Log):
-            progress(f"reading held-out log {heldout}", progress_on)
-            heldout = read_log(heldout)
-        check_against_model(heldout, nominal.skel)
-        from hiro.analyses.replay import sidecar_gravity
-
-        if not np.allclose(sidecar_gravity(heldout), setup.gravity):
-            raise HiroInputError(f"{heldout.path}: gravity {list(sidecar_gravity(heldout))} differs from "
+    for lg in logs + held_logs:
+        check_against_model(lg, nominal.skel)
+        if not np.allclose(sidecar_gravity(lg), setup.gravity):
+            raise HiroInputError(f"{lg.path}: gravity {list(sidecar_gravity(lg))} differs from "
                                  f"{log.path}'s {list(setup.gravity)}: one model cannot replay both")
+    split_at = None
+    starts = []
+    if len(logs) > 1:  # several logs of one device: one model, one set of causes
+        log, starts = concat_many(logs)
+    heldout = None
+    if held_logs:
+        heldout, hstarts = concat_many(held_logs) if len(held_logs) > 1 else (held_logs[0], [0.0])
         log, split_at = concat_logs(log, heldout)
+        starts = (starts or [0.0]) + [split_at + x - float(held_logs[0].t[0]) for x in hstarts]
     progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
     data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
     rows_idx = np.concatenate([data.fit, data.held])
@@ -934,8 +945,14 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         series = {"t": rows.t, "nf": nf, "r": r, "r_ext": r_ext, "dq": rows.dq, "q": rows.q, "sigma": sigma,
                   "f_nom": f_nom, "f_ext": f_ext, "f_all": f_all, "s_nom": s_nom, "s_ext": s_ext,
                   "full_t": data.full_t, "full_q": data.full_q, "passive": data.passive}
-    if heldout is not None:
-        info["heldout_log"] = str(heldout.path)
+    if baseline is not None:
+        info["baseline"] = _baseline(baseline, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs=(
+            [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]))
+    if held_logs:
+        info["heldout_log"] = ", ".join(str(lg.path) for lg in held_logs)
+    info["logs"] = [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]
+    if len(info["logs"]) > 1 and len(f_nom[1]):
+        gain["per_log"] = _per_log(f_nom, f_ext, starts or [0.0], info["logs"]) if data.passive else {}
     info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
     info["split"] = data.split
     if data.split_warning:
@@ -949,6 +966,46 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                      verdicts=verdicts(causes, unexpl, ambiguous), unexplained=unexpl, ambiguous=ambiguous)
     info["seconds"] = time.perf_counter() - t0
     return diag
+
+
+def _baseline(path, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs) -> dict:
+    """The published parameters of ``path`` in the DART model, scored on the same held-out rows
+    and blocks (:mod:`hiro.analyses.baseline`)."""
+    from hiro.analyses.baseline import load_baseline
+    from hiro.analyses.output_error import forward_error
+
+    causes = load_baseline(path, nominal.joints)
+    out = {"params": str(path), "applied": [{"effect": e, "where": w, "params": p} for e, w, p in causes]}
+    if data.passive:
+        E, n, t, e = forward_error(setup, nominal.sensors, data, causes, "held", series=True)
+        b = float(rms(f_nom[1])) if len(f_nom[1]) else float("nan")
+        a = float(np.sqrt(E / n))
+        out.update({"signal": "q_forward", "unit": "rad", "heldout_rms_before": b, "heldout_rms_after": a,
+                    "reduction": 1 - a / b if b > 0 else 0.0})
+        if len(info_logs) > 1:
+            out["per_log"] = _per_log(f_nom, (t, e), starts or [0.0], info_logs)
+    else:
+        rp = Replay(setup, nominal.sensors)
+        for eff, w, p in causes:
+            BY_NAME[eff].apply(rp, w, p, rows)
+        rb = rp.residual(rows)
+        b, a = float(rms(r[nf:])), float(rms(rb[nf:]))
+        out.update({"signal": "tau", "unit": "N m", "heldout_rms_before": b, "heldout_rms_after": a,
+                    "reduction": 1 - a / b if b > 0 else 0.0})
+    return out
+
+
+def _per_log(f_nom, f_ext, starts: list[float], names: list[str]) -> dict:
+    """Held-out forward-simulation RMS [rad] per log of a concatenation (``starts``: each log's first time)."""
+    out = {}
+    edges = list(starts) + [np.inf]
+    for i, name in enumerate(names[: len(starts)]):
+        mn = (f_nom[0] >= edges[i]) & (f_nom[0] < edges[i + 1])
+        me = (f_ext[0] >= edges[i]) & (f_ext[0] < edges[i + 1])
+        if mn.any():
+            out[name] = {"heldout_rms_before": float(rms(f_nom[1][mn])),
+                         "heldout_rms_after": float(rms(f_ext[1][me])) if me.any() else None, "unit": "rad"}
+    return out
 
 
 def _extended_summary(causes: list[Cause]) -> list[dict]:

@@ -256,6 +256,16 @@ def concat_logs(fit: Log, held: Log) -> tuple[Log, float]:
     return log, float(held.t[0] + shift)
 
 
+def concat_many(logs: list[Log]) -> tuple[Log, list[float]]:
+    """Several logs of one device as one, each after the previous with a gap of :data:`GAP_S`;
+    returns the log and each part's first time (forward replays restart at every gap)."""
+    out, starts = logs[0], [float(logs[0].t[0])]
+    for lg in logs[1:]:
+        out, t1 = concat_logs(out, lg)
+        starts.append(t1)
+    return out, starts
+
+
 def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: float | None = None) -> Data:
     """Select, resample, filter and split the log (see the module docstring); ``split_at`` [s]
     fixes the split time (a held-out experiment appended by :func:`concat_logs`)."""
@@ -332,6 +342,8 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     if unbalanced:
         split_note = (f"alternating {BLOCK_S:g} s blocks (the halves in time differ in direction of motion "
                       f"or range of q)")
+    if passive and split_at is None:
+        split_note = f"alternating {BLOCK_S:g} s blocks (a passive log: both parts see large and small swings)"
     if (passive or unbalanced) and split_at is None:
         # one passive log: alternate blocks of BLOCK_S for fit and held-out, so that both parts see
         # the large and the small swings (a free swing decays; halves in time would not)

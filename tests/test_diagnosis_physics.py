@@ -247,3 +247,32 @@ def test_adversarial_effects_are_named():
         sc = score_adversarial(case, diagnose(case.log, keep_series=False))
         res.append((seed + i, sc["hidden"], sc["named"], sc["exact"], sc["family"]))
     assert sum(r[4] for r in res) >= 2, res
+
+
+def test_several_logs_one_model_and_the_published_baseline(tmp_path, capsys):
+    """``hiro diagnose LOG LOG --baseline m1.json``: one set of causes for both BAM swings, scored
+    on the held-out blocks; BAM's published M1 in the DART model is scored on the same blocks."""
+    from hiro.analyses.bam import DATA, drop_logs
+    from hiro.cli import main
+
+    logs = []
+    for f, name in zip(drop_logs(), ("kp100.csv", "kp400.csv")):
+        assert main(["import", "bam", str(f), "--out", str(tmp_path / name)]) == 0
+        logs.append(str(tmp_path / name))
+    js = tmp_path / "d.json"
+    assert main(["diagnose", *logs, "--baseline", str(DATA / "params" / "m1.json"), "--json", str(js), "--quiet"]) == 0
+    import json
+
+    doc = json.loads(js.read_text())
+    assert doc["info"]["logs"] == logs and "blocks" in doc["info"]["split"]
+    g, b = doc["gain"], doc["info"]["baseline"]
+    assert set(g["per_log"]) == {"kp100.csv", "kp400.csv"} or set(g["per_log"]) == set(logs)
+    for v in g["per_log"].values():
+        assert v["heldout_rms_after"] < 0.15 * v["heldout_rms_before"]  # >= 85 % on each swing
+    assert b["heldout_rms_before"] == pytest.approx(g["heldout_rms_before"])  # the same blocks
+    assert {x["effect"] for x in b["applied"]} == {"armature", "coulomb_friction", "viscous_friction", "encoder_offset"}
+    assert g["heldout_rms_after"] <= 1.05 * b["heldout_rms_after"], (g, b)
+    assert b["reduction"] > 0.8
+    capsys.readouterr()
+    assert main(["diagnose", logs[0], "--baseline", str(tmp_path / "nope.json"), "--quiet"]) == 2
+    assert "--baseline" in capsys.readouterr().err

@@ -16,14 +16,15 @@ from pathlib import Path
 from hiro.errors import OutputExistsError
 
 
-def _inputs(log: str, heldout: str | None) -> list[Path]:
-    """The files the command reads: each log and its sidecar (never overwritten)."""
+def _inputs(logs: list[str], heldout: list[str] | None, baseline: str | None = None) -> list[Path]:
+    """The files the command reads: each log and its sidecar, the baseline (never overwritten)."""
     from hiro.logfile import sidecar_path
 
     out = []
-    for p in (log, heldout):
-        if p is not None:
-            out += [Path(p), sidecar_path(p)]
+    for p in list(logs) + list(heldout or []):
+        out += [Path(p), sidecar_path(p)]
+    if baseline:
+        out.append(Path(baseline))
     return out
 
 
@@ -50,7 +51,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.max_causes < 0:
         raise HiroInputError(f"--max-causes must be >= 0, got {args.max_causes}")
 
-    inputs = _inputs(args.log, args.heldout)
+    inputs = _inputs(args.log, args.heldout, args.baseline)
+    if args.baseline is not None and not Path(args.baseline).is_file():
+        raise HiroInputError(f"--baseline {args.baseline}: no such file")
     if args.report is not None:
         check_report_folder(args.report, force=args.force, inputs=inputs)
     if args.json not in (None, "-"):
@@ -58,8 +61,8 @@ def _run(args: argparse.Namespace) -> int:
 
         _check_json_out(Path(args.json), args.force, inputs)
         check_output(args.json, "--json", force=args.force)
-    diag = diagnose(args.log, args.model, heldout=args.heldout, progress_on=not args.quiet,
-                    max_causes=args.max_causes)
+    diag = diagnose(args.log if len(args.log) > 1 else args.log[0], args.model, heldout=args.heldout,
+                    progress_on=not args.quiet, max_causes=args.max_causes, baseline=args.baseline)
     if args.json == "-":
         sys.stdout.write(diagnosis_json(diag))
     else:
@@ -76,11 +79,15 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     p = sub.add_parser("diagnose", help="what the simulation gets wrong in a log, the cause, the gain",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("log", metavar="LOG", help="a hiro-log/1 CSV (sidecar LOG.json beside it)")
+    p.add_argument("log", metavar="LOG", nargs="+",
+                   help="hiro-log/1 CSVs (sidecar LOG.json beside each) of one device: one model, one set of causes")
     p.add_argument("--model", metavar="URDF", default=None,
                    help="URDF (or built-in set-up: hiro3, hiro3+<tool>, bam-xl330); default: the sidecar's model")
-    p.add_argument("--heldout", metavar="LOG2", default=None,
-                   help="score on this second log of the same set-up instead of the second half of LOG")
+    p.add_argument("--heldout", metavar="LOG2", nargs="+", default=None,
+                   help="score on these logs of the same set-up instead of held-out blocks of LOG")
+    p.add_argument("--baseline", metavar="PARAMS", default=None,
+                   help="published parameters (a BAM M1 JSON) put into the DART model and scored on the same "
+                        "held-out rows")
     p.add_argument("--report", metavar="DIR", default=None, help="write summary, plots and JSON into DIR")
     p.add_argument("--json", metavar="FILE", default=None, help="write the hiro-diagnosis/1 JSON (- for stdout)")
     p.add_argument("--force", action="store_true", help="overwrite an existing report / JSON")
