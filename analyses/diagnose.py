@@ -884,7 +884,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     r_ext = extended.residual(rows)
     unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
     # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
-    drop = partial_causes(causes, unexpl, nominal.joints)
+    # (not on a passive log: there causes are chosen on the forward simulation, not on this residual)
+    drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
     if drop:
         for c in drop:
             progress(f"{c.effect} at {c.where} moved to the unexplained residual it only partly fits", progress_on)
@@ -985,10 +986,7 @@ def _baseline(path, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs)
         if len(info_logs) > 1:
             out["per_log"] = _per_log(f_nom, (t, e), starts or [0.0], info_logs)
     else:
-        rp = Replay(setup, nominal.sensors)
-        for eff, w, p in causes:
-            BY_NAME[eff].apply(rp, w, p, rows)
-        rb = rp.residual(rows)
+        rb = _extended(setup, nominal.sensors, causes, rows).residual(rows)
         b, a = float(rms(r[nf:])), float(rms(rb[nf:]))
         out.update({"signal": "tau", "unit": "N m", "heldout_rms_before": b, "heldout_rms_after": a,
                     "reduction": 1 - a / b if b > 0 else 0.0})
@@ -1030,10 +1028,10 @@ def _own_joints(replay: Replay) -> dict[str, list[int]]:
 
 
 def _extended(setup, sensors, causes: list[Cause], rows) -> Replay:
-    rp = Replay(setup, sensors)
-    for c in causes:
-        BY_NAME[c.effect].apply(rp, c.where, c.params, rows)
-    return rp
+    """A fresh replay of the model extended by ``causes`` (their :class:`~hiro.analyses.corrections.Corrections`)."""
+    from hiro.analyses.corrections import corrections_for
+
+    return Replay(setup, sensors, corrections_for(setup, sensors, causes, rows))
 
 
 def _gauss_newton(setup, sensors, ctx, fitter, cs: list[Cause], rows, nf, sigma, steps: int = GN_STEPS):

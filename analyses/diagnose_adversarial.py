@@ -256,9 +256,10 @@ def score_adversarial(case: Case, diag) -> dict:
     fam_n = {(FAMILY.get(e, e), _place(w, e)) for e, w in named}
     family = fam_t == fam_n
     out_ok = all(h.where in unexpl and not any(_place(w, e) == h.where for e, w in named) for h in outside)
-    if outside:
-        exact = exact and out_ok
-        family = family and out_ok
+    spurious = sorted(unexpl - {h.where for h in outside})  # an unexplained residual where nothing is hidden
+    exact = exact and out_ok and not spurious
+    family = family and out_ok and not spurious
     return {"exact": bool(exact), "family": bool(family), "outside": bool(outside), "outside_ok": bool(out_ok),
+            "spurious_unexplained": spurious,
             "named": sorted(named), "unexplained": sorted(unexpl),
             "hidden": [(h.effect, h.where) for h in case.hidden]}

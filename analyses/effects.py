@@ -170,7 +170,7 @@ class EffectType:
         k = cand.phi.shape[2]
         return np.full(k, -np.inf), np.full(k, np.inf)
 
-    def apply(self, replay, where: str, p: dict, data) -> None:  # pragma: no cover - interface
+    def apply(self, corr, where: str, p: dict, data) -> None:  # pragma: no cover - interface
         raise NotImplementedError
 
 
@@ -192,8 +192,8 @@ class Coulomb(EffectType):
     def bounds(self, ctx, cand):
         return np.zeros(1), np.full(1, np.inf)  # friction dissipates: f_c >= 0
 
-    def apply(self, replay, where, p, data):
-        replay.coulomb[replay.joints.index(where)] += p["f_c"]
+    def apply(self, corr, where, p, data):
+        corr.coulomb[corr.index(where)] += p["f_c"]
 
 
 class Viscous(EffectType):
@@ -210,9 +210,8 @@ class Viscous(EffectType):
         # the total damping of the joint stays >= 0
         return np.full(1, -ctx.replay.skel.getDof(cand.where).getDampingCoefficient()), np.full(1, np.inf)
 
-    def apply(self, replay, where, p, data):
-        dof = replay.skel.getDof(where)
-        dof.setDampingCoefficient(dof.getDampingCoefficient() + p["c"])
+    def apply(self, corr, where, p, data):
+        corr.damping[where] = corr.damping.get(where, 0.0) + p["c"]
 
 
 class Stribeck(EffectType):
@@ -236,11 +235,11 @@ class Stribeck(EffectType):
     def bounds(self, ctx, cand):
         return np.zeros(2), np.full(2, np.inf)  # f_c >= 0, static hump f_s - f_c >= 0
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.coulomb[j] += p["f_c"]
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.coulomb[j] += p["f_c"]
         hump, vs = p["f_s"] - p["f_c"], p["v_s"]
-        replay.extra_terms.append(_col_term(j, len(replay.joints),
+        corr.extra_terms.append(_col_term(j, len(corr.joints),
                                             lambda d: hump * np.exp(-(d.dq[:, j] / vs) ** 2) * smooth_sign(d.dq[:, j])))
 
 
@@ -269,9 +268,9 @@ class PositionFriction(EffectType):
     def bounds(self, ctx, cand):
         return np.array([0.0, -np.inf, -np.inf]), np.full(3, np.inf)
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.extra_terms.append(_col_term(j, len(replay.joints), lambda d: (
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.extra_terms.append(_col_term(j, len(corr.joints), lambda d: (
             p["f_0"] + p["f_1"] * (d.q[:, j] - p["q_mean"]) + p["f_2"] * (d.q[:, j] - p["q_mean"]) ** 2)
             * smooth_sign(d.dq[:, j])))
 
@@ -295,9 +294,9 @@ class LoadFriction(EffectType):
     def plausible(self, p, ctx, where):
         return 0 < p["mu"] <= LOAD_MU_MAX
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.load_terms.append((j, p["mu"]))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.load_terms.append((j, p["mu"]))
 
 
 class Asymmetry(EffectType):
@@ -318,9 +317,9 @@ class Asymmetry(EffectType):
     def bounds(self, ctx, cand):
         return np.zeros(2), np.full(2, np.inf)
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.extra_terms.append(_col_term(j, len(replay.joints), lambda d: (
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.extra_terms.append(_col_term(j, len(corr.joints), lambda d: (
             p["f_pos"] * np.maximum(smooth_sign(d.dq[:, j]), 0) + p["f_neg"] * np.minimum(smooth_sign(d.dq[:, j]), 0))))
 
 
@@ -331,9 +330,9 @@ class Offset(EffectType):
         n = len(ctx.rows.t)
         return [_local(ctx, self.name, j, [np.ones(n)]) for j in range(len(ctx.replay.joints))]
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.extra_terms.append(_col_term(j, len(replay.joints), lambda d: np.full(len(d.t), p["tau_0"])))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.extra_terms.append(_col_term(j, len(corr.joints), lambda d: np.full(len(d.t), p["tau_0"])))
 
 
 class Spring(EffectType):
@@ -353,9 +352,9 @@ class Spring(EffectType):
         # dead point, a counterweight or a cable over a cam can soften (k < 0)
         return p["k"] != 0
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.extra_terms.append(_col_term(j, len(replay.joints), lambda d: p["k"] * (d.q[:, j] - p["q_0"])))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.extra_terms.append(_col_term(j, len(corr.joints), lambda d: p["k"] * (d.q[:, j] - p["q_0"])))
 
 
 def _col_term(j: int, n: int, fn: Callable) -> Callable:
@@ -403,10 +402,8 @@ class Armature(EffectType):
         # a rotor's reflected inertia, at most ARMATURE_MAX_RATIO x the joint's own inertia M_jj(q̄)
         return np.zeros(1), np.full(1, cand.hyper.get("I_max", np.inf))
 
-    def apply(self, replay, where, p, data):
-        from hiro.model import get_armature, set_armature
-
-        set_armature(replay.skel, where, get_armature(replay.skel, where) + p["I_a"])
+    def apply(self, corr, where, p, data):
+        corr.armature[where] = corr.armature.get(where, 0.0) + p["I_a"]
 
 
 def _child_link(sk, joint_name: str) -> str:
@@ -451,8 +448,8 @@ class MassError(EffectType):
     def bounds(self, ctx, cand):
         return np.array([MASS_SCALE[0] - 1]), np.array([MASS_SCALE[1] - 1])
 
-    def apply(self, replay, where, p, data):
-        scale_body(replay.skel.getBodyNode(where), p["scale"])
+    def apply(self, corr, where, p, data):
+        corr.mass_scale[where] = corr.mass_scale.get(where, 1.0) * p["scale"]
 
 
 class _QSensor(EffectType):
@@ -491,9 +488,9 @@ class EncoderOffset(_QSensor):
     def bounds(self, ctx, cand):
         return np.full(1, -MAX_Q_ERROR), np.full(1, MAX_Q_ERROR)
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.q_terms.append(lambda q, tau: _onecol(q.shape, j, np.full(len(q), p["delta"])))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.q_terms.append(lambda q, tau: _onecol(q.shape, j, np.full(len(q), p["delta"])))
 
 
 class Backlash(_QSensor):
@@ -512,9 +509,9 @@ class Backlash(_QSensor):
     def bounds(self, ctx, cand):
         return np.zeros(1), np.full(1, MAX_Q_ERROR)
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.q_terms.append(lambda q, tau: _onecol(q.shape, j, 0.5 * p["b"] * np.tanh(tau[:, j] / p["tau_eps"])))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.q_terms.append(lambda q, tau: _onecol(q.shape, j, 0.5 * p["b"] * np.tanh(tau[:, j] / p["tau_eps"])))
 
 
 class Compliance(_QSensor):
@@ -535,9 +532,9 @@ class Compliance(_QSensor):
     def bounds(self, ctx, cand):
         return np.zeros(1), np.full(1, np.inf)  # 1/k >= 0
 
-    def apply(self, replay, where, p, data):
-        j = replay.joints.index(where)
-        replay.q_terms.append(lambda q, tau: _onecol(q.shape, j, tau[:, j] / p["k"]))
+    def apply(self, corr, where, p, data):
+        j = corr.index(where)
+        corr.q_terms.append(lambda q, tau: _onecol(q.shape, j, tau[:, j] / p["k"]))
 
 
 def _onecol(shape, j, v):
@@ -560,8 +557,8 @@ class TimeDelay(EffectType):
     def bounds(self, ctx, cand):
         return np.full(1, -MAX_DELAY), np.full(1, MAX_DELAY)  # a delay or a lead
 
-    def apply(self, replay, where, p, data):
-        replay.tau_delay[replay.joints.index(where)] += p["d"]
+    def apply(self, corr, where, p, data):
+        corr.tau_delay[corr.index(where)] += p["d"]
 
 
 class SensorBias(EffectType):
@@ -581,8 +578,8 @@ class SensorBias(EffectType):
             out.append(Candidate(self.name, s, cols, phi[:, cols, :], 3))
         return out
 
-    def apply(self, replay, where, p, data):
-        replay.f_bias[where] = replay.f_bias[where] + np.array([p["b_x"], p["b_y"], p["b_z"]])
+    def apply(self, corr, where, p, data):
+        corr.f_bias[where] = corr.f_bias.get(where, np.zeros(3)) + np.array([p["b_x"], p["b_y"], p["b_z"]])
 
 
 class SensorScale(EffectType):
@@ -611,8 +608,8 @@ class SensorScale(EffectType):
         # θ = 1 − 1/g, g in SENSOR_GAIN
         return np.array([1 - 1 / SENSOR_GAIN[0]]), np.array([1 - 1 / SENSOR_GAIN[1]])
 
-    def apply(self, replay, where, p, data):
-        replay.f_scale[where] = replay.f_scale[where] * p["scale"]
+    def apply(self, corr, where, p, data):
+        corr.f_scale[where] = corr.f_scale.get(where, 1.0) * p["scale"]
 
 
 #: The library, in order of preference when two explanations score the same (simplest first).

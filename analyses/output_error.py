@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from hiro.analyses.effects import BY_NAME
+
 from hiro.analyses.replay import Data, Replay, Setup, progress
 
 FIXED_KEYS = {"q_mean", "tau_eps", "mass_nominal"}
@@ -49,9 +49,9 @@ def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str
                   series: bool = False):
     """``(E, n)``: summed squared forward-simulation error [rad²] over ``part`` and its sample count
     (``series``: also the error itself, (n, n_dof), and its time stamps)."""
-    rp = Replay(setup, sensors)
-    for effect, where, params in causes:
-        BY_NAME[effect].apply(rp, where, params, data)
+    from hiro.analyses.corrections import corrections_for
+
+    rp = Replay(setup, sensors, corrections_for(setup, sensors, causes, data))
     t, e = rp.forward(data, part)
     bad = len(e) == 0 or not np.isfinite(e).all()
     E = float("inf") if bad else float(np.sum(e * e))

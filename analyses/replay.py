@@ -397,7 +397,9 @@ class Replay:
     other replays. ``joints``: the model DOF order used by the data.
     """
 
-    def __init__(self, setup: Setup, sensors: list[str]):
+    def __init__(self, setup: Setup, sensors: list[str], corrections=None):
+        from hiro.analyses.corrections import Corrections
+
         self.setup = setup
         self.skel = setup.skeleton()
         sk = self.skel
@@ -419,16 +421,24 @@ class Replay:
 
                 for b in _subtree(body_a):
                     scale_body(b, 1e-6)
-        # model-side corrections (set by the extended model): q_meas = q_true + q_offset, F_meas = bias + scale F_true,
-        # extra torque terms tau_extra(data_rows) -> (n, n_dof)
-        self.q_offset = np.zeros(len(self.joints))
-        self.f_bias = {s: np.zeros(3) for s in self.sensors}
-        self.f_scale = {s: 1.0 for s in self.sensors}
-        self.tau_delay = np.zeros(len(self.joints))
-        self.extra_terms: list = []  # callables (Data) -> (n, n_dof): extra torque the model needs
-        self.q_terms: list = []  # callables (q_meas, tau) -> (n, n_dof): q_meas − q_true
-        self.coulomb = np.zeros(len(self.joints))  # applied in DART forward sims; analytic f·tanh(q̇/ε) in ID
-        self.load_terms: list[tuple[int, float]] = []  # (joint, μ): μ |τ_model,j| s(q̇_j), the model's own load
+        # the extended model's corrections (hiro.analyses.corrections): read here, written by the effects
+        self.corr = corrections if corrections is not None else Corrections(list(self.joints), list(self.sensors))
+        if list(self.corr.joints) != list(self.joints):
+            raise ValueError("corrections for another model (joint order differs)")
+        for s in self.sensors:
+            self.corr.f_bias.setdefault(s, np.zeros(3))
+            self.corr.f_scale.setdefault(s, 1.0)
+        self.corr.apply_to_skeleton(sk)
+
+    # read-only views of the corrections the replay uses
+    q_offset = property(lambda self: self.corr.q_offset)
+    f_bias = property(lambda self: self.corr.f_bias)
+    f_scale = property(lambda self: self.corr.f_scale)
+    tau_delay = property(lambda self: self.corr.tau_delay)
+    extra_terms = property(lambda self: self.corr.extra_terms)
+    q_terms = property(lambda self: self.corr.q_terms)
+    coulomb = property(lambda self: self.corr.coulomb)
+    load_terms = property(lambda self: self.corr.load_terms)
 
     # -- corrections -------------------------------------------------------------------------
     def true_q(self, q, tau=None):

@@ -73,8 +73,10 @@ def test_regressor_matches_the_replay_by_finite_difference(contexts, effect):
     theta = np.clip(1e-3 * np.sqrt(np.mean(r0 ** 2)) / np.maximum(scale, 1e-300), lb * 0.5, np.minimum(ub, 1e300))
     theta = np.where(theta == 0, 0.5 * np.minimum(ub, 1e-3 / np.maximum(scale, 1e-300)), theta)
     phi_full[:, c.cols] = c.phi @ theta
-    ext = Replay(setup, rp.sensors)
-    etype.apply(ext, c.where, etype.params(theta, c.hyper, ctx, c.where), rows)
+    from hiro.analyses.corrections import corrections_for
+
+    ext = Replay(setup, rp.sensors, corrections_for(setup, rp.sensors,
+                                                    [(effect, c.where, etype.params(theta, c.hyper, ctx, c.where))], rows))
     diff = r0 - ext.residual(rows)
     assert np.sqrt(np.mean(phi_full ** 2)) > 0
     print(effect, c.where, theta)

@@ -1,0 +1,90 @@
+"""The corrections an extended model makes to the nominal DART model: one explicit object that the
+replay (:class:`hiro.analyses.replay.Replay`) reads; effects (:mod:`hiro.analyses.effects`) write
+only here, never into the replay.
+
+Fields (``n`` = number of model DOFs, in the skeleton's DOF order ``joints``):
+
+=====================  ==================================================================
+``armature``           joint -> added rotor inertia [kg·m²] (DART, ``hiro.model.set_armature``)
+``damping``            joint -> added viscous damping [N·m·s/rad] (DART joint damping)
+``mass_scale``         link -> factor on mass and inertia (DART body inertia)
+``coulomb``            (n,) Coulomb friction [N·m]: DART joint friction in forward simulation,
+                       ``f tanh(q̇/ε)`` in inverse dynamics
+``q_offset``           (n,) encoder offsets [rad]: ``q_meas = q_true + q_offset``
+``q_terms``            callables ``(q_meas, τ_model) -> (m, n)``: ``q_meas − q_true`` (backlash,
+                       compliance)
+``tau_delay``          (n,) torque timing [s]: the logged torque acts ``d`` late (``d < 0``: early)
+``f_bias``, ``f_scale``  sensor -> bias [N] (3,), gain: ``F_meas = bias + scale F_true``
+``extra_terms``        callables ``(Data) -> (m, n)``: extra joint torque the model needs [N·m]
+``load_terms``         ``(joint index, μ)``: friction ``μ |τ_model| s(q̇)`` on the model's own load
+=====================  ==================================================================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+
+@dataclass
+class Corrections:
+    joints: list[str]
+    sensors: list[str] = field(default_factory=list)
+    armature: dict = field(default_factory=dict)
+    damping: dict = field(default_factory=dict)
+    mass_scale: dict = field(default_factory=dict)
+    coulomb: np.ndarray | None = None
+    q_offset: np.ndarray | None = None
+    q_terms: list = field(default_factory=list)
+    tau_delay: np.ndarray | None = None
+    f_bias: dict = field(default_factory=dict)
+    f_scale: dict = field(default_factory=dict)
+    extra_terms: list = field(default_factory=list)
+    load_terms: list = field(default_factory=list)
+
+    def __post_init__(self):
+        n = len(self.joints)
+        self.coulomb = np.zeros(n) if self.coulomb is None else self.coulomb
+        self.q_offset = np.zeros(n) if self.q_offset is None else self.q_offset
+        self.tau_delay = np.zeros(n) if self.tau_delay is None else self.tau_delay
+        for s in self.sensors:
+            self.f_bias.setdefault(s, np.zeros(3))
+            self.f_scale.setdefault(s, 1.0)
+
+    def index(self, joint: str) -> int:
+        return self.joints.index(joint)
+
+    def apply_to_skeleton(self, sk) -> None:
+        """The corrections that are DART model changes: rotor inertia, damping, link inertia."""
+        from hiro.analyses.effects import scale_body
+        from hiro.model import get_armature, set_armature
+
+        for j, a in self.armature.items():
+            set_armature(sk, j, get_armature(sk, j) + a)
+        for j, c in self.damping.items():
+            dof = sk.getDof(j)
+            dof.setDampingCoefficient(dof.getDampingCoefficient() + c)
+        for link, f in self.mass_scale.items():
+            scale_body(sk.getBodyNode(link), f)
+
+
+@lru_cache(maxsize=32)
+def _joints(urdf: str) -> tuple[str, ...]:
+    from hiro.model import load_skeleton
+
+    sk = load_skeleton(urdf)
+    return tuple(sk.getDof(i).getName() for i in range(sk.getNumDofs()))
+
+
+def corrections_for(setup, sensors, causes, data=None) -> Corrections:
+    """The :class:`Corrections` of ``causes`` (``[(effect, where, params)]`` or objects with
+    ``.effect .where .params``) for the model of ``setup``."""
+    from hiro.analyses.effects import BY_NAME
+
+    corr = Corrections(list(_joints(str(setup.urdf))), list(sensors))
+    for c in causes:
+        effect, where, params = (c.effect, c.where, c.params) if hasattr(c, "effect") else c
+        BY_NAME[effect].apply(corr, where, params, data)
+    return corr
