@@ -1,6 +1,6 @@
 """``hiro bench diagnose``: hidden-effect hit rate, false positives on clean logs, speed on a long log.
 
-* ``--draws N`` (default 100) cases from :func:`hiro.analyses.diagnose_hidden.draw` with seeds
+* ``--draws N`` (default 100) cases from :func:`hiro.analyses.diagnosis.hidden.draw` with seeds
   ``start .. start+N-1``: one or two hidden effects each; a *hit* is the diagnosis naming exactly
   the hidden (effect, place) set; ``found`` counts cases where every hidden effect was named
   (extra causes allowed).
@@ -38,7 +38,7 @@ def add_arguments(p) -> None:
 def bam_free_swings(tmp: Path) -> dict:
     """Diagnose the two lift-and-drop free swings (each held out against the other)."""
     from hiro.analyses.bam import drop_logs, import_bam
-    from hiro.analyses.diagnose import diagnose
+    from hiro.analyses.diagnosis.core import diagnose
     from hiro.logfile import write_log
 
     drops = []
@@ -57,9 +57,9 @@ def bam_free_swings(tmp: Path) -> dict:
 
 
 def adversarial(n: int, start: int, duration: float, say) -> dict:
-    """Hit rates on the adversarial generator (:mod:`hiro.analyses.diagnose_adversarial`)."""
-    from hiro.analyses.diagnose import diagnose
-    from hiro.analyses.diagnose_adversarial import draw_adversarial, score_adversarial
+    """Hit rates on the adversarial generator (:mod:`hiro.analyses.diagnosis.adversarial`)."""
+    from hiro.analyses.diagnosis.core import diagnose
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
 
     exact = family = n_in = n_out = out_ok = fp = 0
     for i in range(n):
@@ -90,8 +90,8 @@ def adversarial(n: int, start: int, duration: float, say) -> dict:
 
 
 def run(args) -> dict:
-    from hiro.analyses.diagnose import diagnose
-    from hiro.analyses.diagnose_hidden import draw, score
+    from hiro.analyses.diagnosis.core import diagnose
+    from hiro.analyses.diagnosis.hidden import draw, score
     from hiro.logfile import write_log
 
     say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))

@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from hiro.analyses.diagnose import diagnose
-from hiro.analyses.diagnose_hidden import draw, score
+from hiro.analyses.diagnosis.core import diagnose
+from hiro.analyses.diagnosis.hidden import draw, score
 from hiro.cli import main
 from hiro.logfile import read_log, write_log
 from hiro.params import params_dir
@@ -107,7 +107,7 @@ def test_log_read_back_is_unchanged_by_diagnosis(pendulum_log):
 
 def test_knife_report_has_sensor_replay(tmp_path):
     """With the knife the fingertip sensors read contact forces: replay (c) and its plot."""
-    from hiro.analyses.diagnose_report import write_report
+    from hiro.analyses.diagnosis.report import write_report
 
     case = draw(7301, duration=4.0, setups=("hiro3+knife",), clean=True)
     d = diagnose(case.log)

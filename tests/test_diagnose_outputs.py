@@ -12,8 +12,8 @@ import shutil
 import numpy as np
 import pytest
 
-from hiro.analyses.diagnose import diagnose
-from hiro.analyses.diagnose_hidden import draw
+from hiro.analyses.diagnosis.core import diagnose
+from hiro.analyses.diagnosis.hidden import draw
 from hiro.cli import main
 from hiro.logfile import read_log, write_log
 
@@ -154,7 +154,7 @@ def clean_pendulum():
 
 
 def test_sidecar_gravity_is_what_the_replay_uses(clean_pendulum, tmp_path):
-    from hiro.analyses.replay import Replay, resolve_model
+    from hiro.analyses.diagnosis.replay import Replay, resolve_model
 
     log = clean_pendulum
     d0 = diagnose(log, keep_series=False)
@@ -232,7 +232,7 @@ def _title(fig):
 def test_report_plots_say_what_they_show(monkeypatch, tmp_path):
     """gain.png: the bars are the headline signal in the title's unit; sensors.png: one panel per
     sensor; spectrum.png has a title; the summary gives units and the row thinning."""
-    from hiro.analyses.diagnose_report import summary_text, write_report
+    from hiro.analyses.diagnosis.report import summary_text, write_report
 
     case = draw(7403, duration=3.0, setups=("hiro3+knife",), n_effects=1)
     d = diagnose(case.log, max_rows=1000)
@@ -263,7 +263,7 @@ def test_report_plots_say_what_they_show(monkeypatch, tmp_path):
 
 def test_passive_gain_plot_is_in_radians(monkeypatch, tmp_path):
     from hiro.analyses.bam import drop_logs, import_bam
-    from hiro.analyses.diagnose_report import write_report
+    from hiro.analyses.diagnosis.report import write_report
 
     d = diagnose(import_bam(drop_logs()[1]), max_rows=800)
     assert d.gain["signal"] == "q_forward"

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
-from hiro.analyses.diagnose import diagnose
-from hiro.analyses.effects import BY_NAME, LIBRARY, LOAD_MU_MAX, Candidate, Context
+from hiro.analyses.diagnosis.core import diagnose
+from hiro.analyses.diagnosis.effects import BY_NAME, LIBRARY, LOAD_MU_MAX, Candidate, Context
 
 
 # ---- effective sample size --------------------------------------------------------------------
 
 def test_effective_sample_size_of_coloured_noise():
-    from hiro.analyses.noise import effective_n
+    from hiro.analyses.diagnosis.noise import effective_n
 
     rng = np.random.default_rng(3)
     n = 20000
@@ -30,7 +30,7 @@ def test_effective_sample_size_of_coloured_noise():
 # ---- every regressor against a finite difference of the replay ---------------------------------
 
 def _context(log, max_rows=300):
-    from hiro.analyses.replay import Replay, prepare, resolve_model
+    from hiro.analyses.diagnosis.replay import Replay, prepare, resolve_model
 
     setup = resolve_model(log)
     rp = Replay(setup, [s for s in log.sensors if s in log.f])
@@ -42,7 +42,7 @@ def _context(log, max_rows=300):
 
 @pytest.fixture(scope="module")
 def contexts():
-    from hiro.analyses.diagnose_hidden import draw
+    from hiro.analyses.diagnosis.hidden import draw
 
     pend = draw(7501, duration=2.0, setups=("pendulum",), clean=True).log
     knife = draw(7502, duration=1.5, setups=("hiro3+knife",), clean=True).log
@@ -53,7 +53,7 @@ def contexts():
 def test_regressor_matches_the_replay_by_finite_difference(contexts, effect):
     """Φ θ (the first-order signature) equals the change of the exact replay's residual when the
     effect is applied with small parameters θ: r_nominal − r_extended ≈ Φ θ."""
-    from hiro.analyses.replay import Replay
+    from hiro.analyses.diagnosis.replay import Replay
 
     etype = BY_NAME[effect]
     key = "knife" if etype.scope == "sensor" else "pendulum"
@@ -73,7 +73,7 @@ def test_regressor_matches_the_replay_by_finite_difference(contexts, effect):
     theta = np.clip(1e-3 * np.sqrt(np.mean(r0 ** 2)) / np.maximum(scale, 1e-300), lb * 0.5, np.minimum(ub, 1e300))
     theta = np.where(theta == 0, 0.5 * np.minimum(ub, 1e-3 / np.maximum(scale, 1e-300)), theta)
     phi_full[:, c.cols] = c.phi @ theta
-    from hiro.analyses.corrections import corrections_for
+    from hiro.analyses.diagnosis.corrections import corrections_for
 
     ext = Replay(setup, rp.sensors, corrections_for(setup, rp.sensors,
                                                     [(effect, c.where, etype.params(theta, c.hyper, ctx, c.where))], rows))
@@ -103,7 +103,7 @@ def test_load_dependent_friction_uses_the_models_torque(contexts):
 def test_bounded_fit_stays_in_the_physical_range():
     """The joint least squares is bounded (lsq_linear): a residual that wants μ = 0.9 gets
     μ = LOAD_MU_MAX, one that wants a negative Coulomb friction gets 0."""
-    from hiro.analyses.diagnose import _Fitter
+    from hiro.analyses.diagnosis.core import _Fitter
 
     rng = np.random.default_rng(1)
     x = rng.uniform(0.5, 1.5, 500) * np.sign(rng.normal(size=500))
@@ -125,7 +125,7 @@ def _sweep_log(seed, f_c=0.07, k=0.05, ripple=0.003, period=0.3, rate=200.0, T=1
     sweep forward then back at 200 Hz; the plant (inertia perturbed 0.2 %) with Coulomb friction
     f_c [N m] (sharp sign) and a cable torque k (q − 0.1) + ripple sin(2π q / period + φ); torque
     noise low-passed over 100 ms (2 mN m RMS), 12-bit encoder."""
-    from hiro.analyses.effects import scale_body
+    from hiro.analyses.diagnosis.effects import scale_body
     from hiro.logfile import Log
     from hiro.model import load_skeleton
     from hiro.params import params_dir
@@ -165,7 +165,7 @@ def test_slow_sweep_names_coulomb_and_the_cable_not_load_friction():
 
 
 def test_split_halves_that_differ_in_direction_are_rebalanced():
-    from hiro.analyses.replay import prepare
+    from hiro.analyses.diagnosis.replay import prepare
 
     log = _sweep_log(5)
     data = prepare(log, ["servo"])
@@ -177,7 +177,7 @@ def test_split_halves_that_differ_in_direction_are_rebalanced():
 # ---- unexplained and ambiguous ------------------------------------------------------------------------
 
 def test_cogging_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
-    from hiro.analyses.diagnose_adversarial import draw_adversarial
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
 
     seed = random.randrange(10**6)
     print(f"outside-vocabulary seed {seed}")
@@ -197,7 +197,7 @@ def test_cogging_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
 
 
 def test_separating_experiment_names_what_differs():
-    from hiro.analyses.verdicts import separating_experiment
+    from hiro.analyses.diagnosis.verdicts import separating_experiment
 
     assert "frequenc" in separating_experiment({"armature"}, {"position_dependent_torque"})
     assert "both directions" in separating_experiment({"coulomb_friction"}, {"torque_offset"})
@@ -228,7 +228,7 @@ def test_bam_kp400_names_armature_and_says_what_is_ambiguous():
 def test_adversarial_clean_logs_give_no_cause():
     """A plant perturbed within the stated tolerances, coloured and quantised noise: no cause, no
     unexplained residual."""
-    from hiro.analyses.diagnose_adversarial import draw_adversarial
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
 
     seed = random.randrange(10**6)
     print(f"adversarial clean seed {seed}")
@@ -239,7 +239,7 @@ def test_adversarial_clean_logs_give_no_cause():
 
 
 def test_adversarial_effects_are_named():
-    from hiro.analyses.diagnose_adversarial import draw_adversarial, score_adversarial
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
 
     seed = random.randrange(10**6)
     print(f"adversarial seed {seed}")

@@ -50,7 +50,7 @@ def test_import_bam_bad_file(tmp_path, capsys):
 def test_bam_free_swing_diagnosis(tmp_path):
     """The rigid pendulum is far off on the free swings; the diagnosis names friction and rotor
     inertia and the extended model cuts the held-out error (the other drop log) by >= 80 %."""
-    from hiro.analyses.diagnose import diagnose
+    from hiro.analyses.diagnosis.core import diagnose
 
     a, b = (import_bam(f) for f in _drops())
     for fit, held in ((a, b), (b, a)):
@@ -66,7 +66,7 @@ def test_bam_free_swing_diagnosis(tmp_path):
 
 
 def test_fitted_values_in_params_agree_with_a_fresh_diagnosis():
-    from hiro.analyses.diagnose import diagnose
+    from hiro.analyses.diagnosis.core import diagnose
     from hiro.params import load_params, params_dir, value
 
     P = load_params(params_dir() / "bam_xl330.toml")

@@ -68,7 +68,7 @@ def read_sidecar(csv_path: str | Path) -> dict:
 def model_for(spec: str | None, *, fingers=None, log_path: str | Path | None = None) -> Model:
     """The model a log names (sidecar ``model`` or ``--model``): ``hiro3``, ``hiro3+<tool>``
     (a built-in tool name or a tool URDF path; ``fingers`` from the sidecar), another built-in
-    set-up of the diagnosis engine (:func:`hiro.analyses.replay.resolve_model`, e.g.
+    set-up of the diagnosis engine (:func:`hiro.analyses.diagnosis.replay.resolve_model`, e.g.
     ``bam-xl330``), or a path to any URDF (relative to the log), loaded alone with a fixed base.
     Default ``hiro3``."""
     import dartpy as dart
@@ -92,7 +92,7 @@ def model_for(spec: str | None, *, fingers=None, log_path: str | Path | None = N
         try:  # the diagnosis engine's other built-in set-ups (e.g. bam-xl330)
             from types import SimpleNamespace
 
-            from hiro.analyses.replay import resolve_model
+            from hiro.analyses.diagnosis.replay import resolve_model
         except ImportError:
             resolve_model = None
         if resolve_model is None:

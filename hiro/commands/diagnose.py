@@ -43,8 +43,8 @@ def _check_json_out(path: Path, force: bool, inputs: list[Path]) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hiro.analyses.diagnose import diagnose
-    from hiro.analyses.diagnose_report import (check_report_folder, diagnosis_json, summary_text, write_json,
+    from hiro.analyses.diagnosis.core import diagnose
+    from hiro.analyses.diagnosis.report import (check_report_folder, diagnosis_json, summary_text, write_json,
                                                write_report)
     from hiro.errors import HiroInputError
 

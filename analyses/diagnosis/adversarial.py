@@ -1,6 +1,6 @@
 """Adversarial hidden-effect generator: a plant that is *not* the diagnosis model.
 
-:mod:`hiro.analyses.diagnose_hidden` simulates its effects in the very model the diagnosis uses
+:mod:`hiro.analyses.diagnosis.hidden` simulates its effects in the very model the diagnosis uses
 and adds white noise: a test built on it proves little. Here, from a seed only:
 
 * **the plant differs from the model** within stated tolerances: every link's mass and inertia
@@ -15,7 +15,7 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
   wrong cause; two effects may share a joint;
 * **noise is coloured and quantised**: torque noise is white noise low-passed by a first-order
   filter of time constant ``U(50, 200) ms`` and rescaled to the same RMS as
-  :data:`hiro.analyses.diagnose_hidden.NOISE`; encoder positions are quantised to
+  :data:`hiro.analyses.diagnosis.hidden.NOISE`; encoder positions are quantised to
   :data:`ENCODER_BITS` bits per turn (16 on HIRO, 12 on the servo pendulum, the XL330's 4096
   steps); force noise is low-passed likewise.
 
@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-from hiro.analyses.diagnose_hidden import (CAPS, NOISE, SNR_RANGE, Case, Hidden, _clean, _places, _same_finger,
+from hiro.analyses.diagnosis.hidden import (CAPS, NOISE, SNR_RANGE, Case, Hidden, _clean, _places, _same_finger,
                                            _size, tau_noise)
 from hiro.logfile import Log
 from hiro.simulate import Plant
@@ -48,7 +48,7 @@ SETUPS = ("hiro3", "hiro3+knife", "pendulum")
 
 def _perturbation(rng, setup: str):
     """A ``modify(skeleton)`` that perturbs every link's inertia (and lengths without a tool)."""
-    from hiro.analyses.effects import scale_body
+    from hiro.analyses.diagnosis.effects import scale_body
 
     draws = rng.uniform(-1, 1, 200)
     ldraws = rng.uniform(-1, 1, 200)
@@ -104,7 +104,7 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
 
 
 def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base) -> Plant:
-    from hiro.analyses.diagnose_hidden import plant_for
+    from hiro.analyses.diagnosis.hidden import plant_for
 
     base = plant_for([h for h in hidden if h.effect in ("coulomb_friction", "viscous_friction", "armature",
                                                          "mass_error", "torque_offset", "position_dependent_torque")],
@@ -197,7 +197,7 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
         log.tau[j] = log.tau[j] + _coloured(rng, n, dt, tau_noise(j, setup))
     for s in log.f:
         log.f[s] = log.f[s] + _coloured(rng, n, dt, NOISE["f"], (3,))
-    log.sidecar["source"] = "adversarial hidden-effect generator (hiro.analyses.diagnose_adversarial), truth withheld"
+    log.sidecar["source"] = "adversarial hidden-effect generator (hiro.analyses.diagnosis.adversarial), truth withheld"
     case.log = log
     case.info = {"encoder_resolution_rad": res, "inertia_tol": INERTIA_TOL, "length_tol": LENGTH_TOL}
     return case
@@ -242,7 +242,7 @@ def _place(h_where: str, effect: str) -> str:
 
 
 def score_adversarial(case: Case, diag) -> dict:
-    """Grade ``diag`` (a :class:`hiro.analyses.diagnose.Diagnosis`) against the hidden truth."""
+    """Grade ``diag`` (a :class:`hiro.analyses.diagnosis.core.Diagnosis`) against the hidden truth."""
     named = diag.names()
     inside = [h for h in case.hidden if h.effect not in OUTSIDE]
     outside = [h for h in case.hidden if h.effect in OUTSIDE]

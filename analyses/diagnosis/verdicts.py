@@ -1,6 +1,6 @@
 """The three verdicts of a diagnosis besides "no significant effect".
 
-* **causes**: the effects named (:mod:`hiro.analyses.diagnose`).
+* **causes**: the effects named (:mod:`hiro.analyses.diagnosis.core`).
 * **unexplained** (:func:`unexplained`): after the named causes, the held-out residual of a joint
   is still well above its noise *and* has structure: a piecewise-constant function of one state
   variable (``q``, ``q̇``, ``q̈``, ``τ``, or ``q`` per direction of motion), learned on the fit
@@ -9,7 +9,7 @@
   entry says where, how large (RMS, ratio to the noise), against which variable the structure is
   (held-out R² per variable) and the main frequency.
 * **ambiguous** (:func:`ambiguous_swaps`, and the output-error sets of
-  :mod:`hiro.analyses.output_error`): a different explanation fits the data as well (fit BIC within
+  :mod:`hiro.analyses.diagnosis.output_error`): a different explanation fits the data as well (fit BIC within
   :data:`AMBIGUOUS_BIC`, held-out RMS within :data:`AMBIGUOUS_HELDOUT`); both are listed with their
   evidence and the experiment that would separate them (:func:`separating_experiment`).
 """
@@ -28,7 +28,7 @@ UNEXPLAINED_R2 = 0.2
 R2_CHANCE = 4.0
 N_BINS = 12
 #: Above this multiple of the noise the held-out residual is unexplained whatever its structure
-#: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnose.noise_model`).
+#: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnosis.core.noise_model`).
 UNEXPLAINED_STRONG = 4.0
 #: Fine position bins (a cogging or cable ripple of short period).
 N_FINE_BINS = 48
@@ -130,7 +130,7 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
                 n_eff_held: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
-    from hiro.analyses.diagnose import _main_frequency
+    from hiro.analyses.diagnosis.core import _main_frequency
 
     out = []
     for j, name in enumerate(joints):
@@ -193,7 +193,7 @@ def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: n
     """For each named cause, another candidate on its joints that explains the data as well when
     put in its place (joint refit): fit BIC within :data:`AMBIGUOUS_BIC`, held-out weighted RMS
     within :data:`AMBIGUOUS_HELDOUT`. Cheap: linear refits on the first-order regressors."""
-    from hiro.analyses.diagnose import _family, _plausible_all, _snr, _total, MIN_SNR
+    from hiro.analyses.diagnosis.core import _family, _plausible_all, _snr, _total, MIN_SNR
 
     if not causes or any(c.cand is None for c in causes):
         return []
@@ -242,7 +242,7 @@ def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: n
 
 
 def ambiguous_sets(kept: list, alternatives: list[dict]) -> list[dict]:
-    """The output-error alternatives (:func:`hiro.analyses.output_error._decide`) as ``ambiguous`` entries."""
+    """The output-error alternatives (:func:`hiro.analyses.diagnosis.output_error._decide`) as ``ambiguous`` entries."""
     out = []
     ks = {c.effect for c in kept}
     for a in alternatives:

@@ -1,5 +1,5 @@
 """The corrections an extended model makes to the nominal DART model: one explicit object that the
-replay (:class:`hiro.analyses.replay.Replay`) reads; effects (:mod:`hiro.analyses.effects`) write
+replay (:class:`hiro.analyses.diagnosis.replay.Replay`) reads; effects (:mod:`hiro.analyses.diagnosis.effects`) write
 only here, never into the replay.
 
 Fields (``n`` = number of model DOFs, in the skeleton's DOF order ``joints``):
@@ -58,7 +58,7 @@ class Corrections:
 
     def apply_to_skeleton(self, sk) -> None:
         """The corrections that are DART model changes: rotor inertia, damping, link inertia."""
-        from hiro.analyses.effects import scale_body
+        from hiro.analyses.diagnosis.effects import scale_body
         from hiro.model import get_armature, set_armature
 
         for j, a in self.armature.items():
@@ -81,7 +81,7 @@ def _joints(urdf: str) -> tuple[str, ...]:
 def corrections_for(setup, sensors, causes, data=None) -> Corrections:
     """The :class:`Corrections` of ``causes`` (``[(effect, where, params)]`` or objects with
     ``.effect .where .params``) for the model of ``setup``."""
-    from hiro.analyses.effects import BY_NAME
+    from hiro.analyses.diagnosis.effects import BY_NAME
 
     corr = Corrections(list(_joints(str(setup.urdf))), list(sensors))
     for c in causes:

@@ -1,0 +1,1147 @@
+"""``hiro diagnose``: what the simulation gets wrong, the cause, the extended model, the gain.
+
+Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchmark call):
+
+1. **Load** the log (validated against the model, :mod:`hiro.logfile`) and the model
+   (:func:`analyses.diagnosis.replay.resolve_model`).
+2. **Replay** the nominal model (:mod:`analyses.diagnosis.replay`): inverse-dynamics residual
+   ``r = τ_meas − τ_ID`` (n, n_dof) [N·m] on the fit and held-out rows, forward simulation error
+   [rad], model-implied sensor forces [N].
+3. **Noise and screening.** Per joint a noise scale ``σ_j`` from first differences of the fit
+   residual (``σ = 1.4826 MAD(Δr) / √2``, robust to the few jumps of friction), at least
+   :data:`RESOLUTION` (0.3 %) of the joint's model torque RMS (the replay's own resolution) and
+   :data:`EFFORT_RESOLUTION` (0.05 %) of its effort limit (a torque measurement's resolution); a joint is
+   *screened* (gets the expensive candidates) when its residual RMS exceeds
+   :data:`SCREEN_RATIO` σ_j; a sensor when one of its own joints is screened.
+4. **Name the cause.** Greedy forward selection over the candidates of :mod:`analyses.diagnosis.effects`.
+   A candidate ``r[:, cols] ≈ Φ θ`` is fitted by weighted least squares (weights ``1/σ_j``) on the
+   fit rows, on the residual left by the causes already chosen. Its score is the BIC change of the
+   per-joint Gaussian likelihood on the fit rows::
+
+       ΔBIC = Σ_{j ∈ cols} n_fit ln(RSS_j,new / RSS_j,old) + k ln n_fit
+
+   It is eligible when ``ΔBIC < −BIC_MARGIN``, the same likelihood change on the **held-out** rows
+   is below ``−BIC_MARGIN`` too, the held-out weighted RMS of its joints drops by at least
+   :data:`MIN_REDUCTION`, its contribution reaches :data:`MIN_SNR` (1.5) times the noise on
+   at least one joint, and its parameters are physically plausible. The eligible candidate with
+   the best **held-out** score ``Σ_j n_ho ln(RSS_j,new/RSS_j,old) + k ln n_ho`` is taken; all chosen causes are then re-fitted jointly; at most one effect of
+   each family (friction law, torque offset/spring, position sensor) per place, a better member
+   of the family replaces a worse, and a simpler member wins when its held-out RMS is within
+   :data:`SIMPLER_TOLERANCE` (10 %) of the best one's (parsimony); replacing a chosen law by a
+   richer one of its family needs :data:`UPGRADE_REDUCTION` (10 %) more held-out reduction. The loop stops when nothing is eligible: "no significant
+   effect" is a valid answer. A final backward pass drops a cause whose removal does not worsen
+   the fit BIC.
+5. **Extend the model**: each cause is applied to a fresh DART skeleton (damping, Coulomb friction,
+   armature, link inertia, extra torque terms, position/force/timing sensor models) and the log is
+   replayed again (inverse dynamics and forward simulation).
+6. **Gain**: held-out RMS before/after. The headline signal is the forward-simulated position
+   [rad] when every analysed torque is zero (a passive free swing), else the joint torque [N·m] on
+   the joints where a cause shows (its contribution reaches the joint's noise; all joints when
+   there is no cause).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hiro.analyses.diagnosis.effects import BY_NAME, LIBRARY, Candidate, Context
+from hiro.analyses.diagnosis.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
+from hiro.errors import HiroInputError
+from hiro.logfile import Log, check_against_model, read_log
+
+FORMAT = "hiro-diagnosis/1"
+BIC_MARGIN = 10.0
+MIN_REDUCTION = 0.05
+SCREEN_RATIO = 1.4
+RESOLUTION = 0.003
+EFFORT_RESOLUTION = 5e-4
+MAX_CAUSES = 4
+SIMPLER_TOLERANCE = 0.10
+MIN_SNR = 1.5
+UPGRADE_REDUCTION = 0.10
+FAMILIES = {
+    "friction": {"coulomb_friction", "stribeck_friction", "position_dependent_friction", "friction_asymmetry",
+                 "load_dependent_friction"},
+    "offset": {"torque_offset", "position_dependent_torque"},
+    "qsensor": {"encoder_offset", "backlash", "transmission_compliance"},
+}
+
+
+def _family(effect: str) -> str:
+    for fam, members in FAMILIES.items():
+        if effect in members:
+            return fam
+    return effect
+
+
+@dataclass
+class Cause:
+    """A named cause: the JSON fields plus what the fit needs (``cand``, ``theta``)."""
+
+    effect: str
+    where: str
+    params: dict
+    evidence: dict
+    gain: dict = field(default_factory=dict)
+    cand: Candidate | None = None
+    theta: np.ndarray | None = None
+    visible: np.ndarray | None = None
+
+    def to_json(self) -> dict:
+        from hiro.analyses.diagnosis.effects import param_unit
+
+        return {"effect": self.effect, "where": self.where, "params": self.params,
+                "units": {k: param_unit(self.effect, k) for k in self.params}, "evidence": self.evidence,
+                "gain": self.gain}
+
+
+@dataclass
+class Diagnosis:
+    """The result of :func:`diagnose` (``to_json()`` is the ``hiro-diagnosis/1`` document)."""
+
+    log: str
+    model: str
+    joints: list[str]
+    nominal: dict
+    causes: list[Cause]
+    extended: dict
+    gain: dict
+    info: dict
+    series: dict = field(default_factory=dict)  # arrays for the plots (not in the JSON)
+    verdicts: list = field(default_factory=list)  # of "causes", "unexplained", "ambiguous" / "no significant effect"
+    unexplained: list = field(default_factory=list)  # hiro.analyses.diagnosis.verdicts.unexplained
+    ambiguous: list = field(default_factory=list)  # hiro.analyses.diagnosis.verdicts.ambiguous_*
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "log": self.log, "model": self.model, "verdicts": self.verdicts,
+                "nominal": self.nominal, "causes": [c.to_json() for c in self.causes],
+                "unexplained": self.unexplained, "ambiguous": self.ambiguous,
+                "extended": self.extended, "gain": self.gain, "info": self.info}
+
+    def names(self) -> set[tuple[str, str]]:
+        return {(c.effect, c.where) for c in self.causes}
+
+
+def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None, effort: np.ndarray | None = None) -> np.ndarray:
+    """Per-column noise scale of a residual (n, m) [N·m]: ``1.4826 MAD(Δr)/√2``, floored at the
+    replay's own resolution, :data:`RESOLUTION` × RMS of the model torque (filtering and time
+    discretisation leave residuals of that order even on noise-free simulated data), and at a
+    torque resolution of :data:`EFFORT_RESOLUTION` × the joint's effort limit (when finite)."""
+    d = np.diff(r, axis=0)
+    mad = np.median(np.abs(d - np.median(d, axis=0)), axis=0)
+    s = 1.4826 * mad / math.sqrt(2)
+    floor = 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0))
+    if tau_model is not None:
+        floor = np.maximum(floor, RESOLUTION * np.sqrt(np.mean(tau_model * tau_model, axis=0)))
+    if effort is not None:
+        floor = np.maximum(floor, EFFORT_RESOLUTION * np.where(np.isfinite(effort), effort, 0.0))
+    return np.maximum(s, floor)
+
+
+class _Fitter:
+    """Weighted least squares of candidates on a residual split into fit (first ``nf`` rows) and held-out."""
+
+    def __init__(self, r: np.ndarray, nf: int, sigma: np.ndarray, ne=None):
+        self.r0 = r
+        self.nf = nf
+        self.sigma = sigma
+        self.ne = ne  # (n_eff fit, n_eff held-out) per joint, see effective_sizes
+
+    def solve(self, cands: list[Candidate], r: np.ndarray | None = None,
+              at: list[np.ndarray] | None = None, bounded: bool = True) -> list[np.ndarray]:
+        """Joint weighted LS of ``cands`` on the fit rows of ``r`` (default the nominal residual),
+        within each candidate's physical bounds; ``at``: current parameters, the unknowns are then
+        the steps from them (a Gauss-Newton step, bounds shifted by ``−at``)."""
+        r = self.r0 if r is None else r
+        nf = self.nf
+        sizes = [c.phi.shape[2] for c in cands]
+        if not cands:
+            return []
+        # only the joint columns the candidates touch enter the problem
+        touched = np.unique(np.concatenate([np.asarray(c.cols, int) for c in cands]))
+        pos = {int(j): i for i, j in enumerate(touched)}
+        ncol = len(touched)
+        X = np.zeros((nf, ncol, sum(sizes)))
+        o = 0
+        for c, k in zip(cands, sizes):
+            X[:, [pos[int(j)] for j in c.cols], o:o + k] += c.phi[:nf]
+            o += k
+        w = 1.0 / self.sigma[touched]
+        Xw = (X * w[None, :, None]).reshape(nf * ncol, -1)
+        yw = (r[:nf][:, touched] * w[None, :]).reshape(-1)
+        lb = np.concatenate([c.lb if c.lb is not None else np.full(k, -np.inf) for c, k in zip(cands, sizes)])
+        ub = np.concatenate([c.ub if c.ub is not None else np.full(k, np.inf) for c, k in zip(cands, sizes)])
+        if at is not None:
+            shift = np.concatenate([np.asarray(a, float) for a in at])
+            lb, ub = lb - shift, ub - shift
+        used = np.flatnonzero(np.abs(Xw).sum(axis=0) > 0)
+        theta = np.zeros(Xw.shape[1])
+        if len(used):
+            scale = np.sqrt(np.mean(Xw[:, used] ** 2, axis=0))
+            A = Xw[:, used] / scale
+            sol = np.linalg.lstsq(A, yw, rcond=None)[0]
+            lo, hi = lb[used] * scale, ub[used] * scale
+            if bounded and (np.any(sol < lo) or np.any(sol > hi)):
+                # the unconstrained optimum leaves the physical range: bounded least squares, on
+                # the QR-reduced problem min ||R x − Qᵀy|| (the same minimiser, k rows)
+                from scipy.optimize import lsq_linear
+
+                Q, R = np.linalg.qr(A)
+                x0 = np.clip(sol, np.where(np.isfinite(lo), lo, -1e300), np.where(np.isfinite(hi), hi, 1e300))
+                res = lsq_linear(R, Q.T @ yw, bounds=(lo, hi), method="bvls")
+                sol = res.x if res.status >= 0 else x0
+            theta[used] = sol / scale
+        out, o = [], 0
+        for k in sizes:
+            out.append(theta[o:o + k]); o += k
+        return out
+
+    @staticmethod
+    def contribution(c: Candidate, theta: np.ndarray, n_dof: int) -> np.ndarray:
+        out = np.zeros((c.phi.shape[0], n_dof))
+        out[:, c.cols] = c.phi @ theta
+        return out
+
+
+def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigma: np.ndarray, k: int,
+           ne: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+    """ΔBIC on the fit rows and the held-out log-likelihood change of the columns ``cols``, with
+    the effective sample sizes ``ne = (n_eff fit, n_eff held-out)`` per column (coloured noise,
+    :func:`effective_sizes`; the row counts when None), and the weighted held-out RMS reduction."""
+    fo, fn_ = r_old[:nf][:, cols], r_new[:nf][:, cols]
+    ho, hn = r_old[nf:][:, cols], r_new[nf:][:, cols]
+    tiny = 1e-300
+    rss = lambda x: np.sum(x * x, axis=0) + tiny  # noqa: E731
+    nh = len(ho)
+    n_f = np.full(len(cols), float(nf)) if ne is None else ne[0][cols]
+    n_h = np.full(len(cols), float(nh)) if ne is None else ne[1][cols]
+    d_fit = float(np.sum(n_f * np.log(rss(fn_) / rss(fo))))
+    d_ho = float(np.sum(n_h * np.log(rss(hn) / rss(ho))))
+    w = 1.0 / sigma[cols] ** 2
+    red = 1.0 - math.sqrt(float(np.sum(rss(hn) * w) / np.sum(rss(ho) * w)))
+    return {"delta_bic": d_fit + k * math.log(max(2.0, float(np.min(n_f)))), "heldout_delta_loglik": d_ho,
+            "heldout_reduction": red}
+
+
+def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray):
+    """The noise of each joint's residual when it is not white: ``(σ, (n_eff fit, n_eff held),
+    ρ₁)``, each (n_dof,).
+
+    The *noise residual* is what is left once every candidate regressor that reaches the joint
+    is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
+    joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
+    one backfitting pass, each part on itself): an effect (named or not) repeats with the state,
+    noise does not. Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
+    assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
+    sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion."""
+    from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
+
+    sat = saturated_residual(cands, r, nf, sigma_white)
+    for part in (slice(0, nf), slice(nf, None)):
+        for j in range(r.shape[1]):
+            x = sat[part, j]
+            d = rows.take(np.arange(len(rows.t))[part])
+            s = (d.dq[:, j] > 0).astype(int)
+            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
+                x = x - _bin_means(v, x, by)
+            sat[part, j] = x
+    rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
+    sigma = sigma_white / np.sqrt(1.0 - rho1)
+    return sigma, (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])), rho1
+
+
+NOISE_BINS = 12
+
+
+def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
+    """In-sample piecewise-constant fit of ``x`` on quantile bins of ``v`` (split by ``by``)."""
+    if np.std(v) == 0 or len(v) < 4 * n_bins:
+        return np.zeros_like(x)
+    edges = np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1)))
+    b = np.clip(np.searchsorted(edges, v, side="right") - 1, 0, max(0, len(edges) - 2))
+    nb = max(1, len(edges) - 1)
+    if by is not None:
+        b = b + nb * by
+        nb *= 2
+    cnt = np.bincount(b, None, nb)
+    mean = np.bincount(b, x, nb) / np.maximum(cnt, 1)
+    return mean[b]
+
+
+def saturated_residual(cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray) -> np.ndarray:
+    """The residual left when every candidate regressor reaching a joint is fitted to that joint's
+    column (unbounded least squares), each part (fit rows, held-out rows) on itself."""
+    n_dof = r.shape[1]
+
+    def saturated(part: slice) -> np.ndarray:
+        rr = r[part]
+        out = rr.copy()
+        if len(rr) < 10:
+            return out
+        for j in range(n_dof):
+            cols = [c.phi[part][:, list(c.cols).index(j), :] for c in cands
+                    if c.effect not in MEASURED_REGRESSORS and j in c.cols]
+            if not cols:
+                continue
+            A = np.concatenate(cols, axis=1)
+            sc = np.sqrt(np.mean(A * A, axis=0))
+            A = A[:, sc > 0] / sc[sc > 0]
+            if A.shape[1] == 0:
+                continue
+            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
+        return out
+
+    return np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
+
+
+#: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
+#: saturated model of :func:`effective_sizes`, where they would absorb (and colour) the noise.
+MEASURED_REGRESSORS = {"time_delay"}
+
+
+def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per joint effective sample sizes ``(n_eff fit, n_eff held-out)`` (:mod:`hiro.analyses.diagnosis.noise`)
+    of the residual of the *saturated* model: every candidate regressor that reaches a joint
+    fitted at once to that joint's column (unbounded least squares) on each part separately, so that what is left is the noise and what no candidate can
+    explain, not the effects still to be named. White noise gives ``n_eff ≈ n``; torque noise low-passed over 100 ms at
+    1 kHz a few per cent of ``n``."""
+    from hiro.analyses.diagnosis.noise import effective_n_columns
+
+    n_dof = r.shape[1]
+
+    def saturated(part: slice) -> np.ndarray:
+        rr = r[part]
+        out = rr.copy()
+        if len(rr) < 10:
+            return out
+        for j in range(n_dof):  # joint by joint: each column on every regressor that reaches it
+            cols = [c.phi[part][:, list(c.cols).index(j), :] for c in cands
+                    if c.effect not in MEASURED_REGRESSORS and j in c.cols]
+            if not cols:
+                continue
+            A = np.concatenate(cols, axis=1)
+            sc = np.sqrt(np.mean(A * A, axis=0))
+            A = A[:, sc > 0] / sc[sc > 0]
+            if A.shape[1] == 0:
+                continue
+            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
+        return out
+
+    # each part fitted on itself: this estimates the noise's correlation, it selects nothing
+    sat = np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
+    return effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])
+
+
+def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
+    """Largest per-joint RMS of a cause's contribution in units of that joint's noise."""
+    return float(np.max(np.sqrt(np.mean(contrib ** 2, axis=0)) / sigma))
+
+
+def visible_columns(contrib: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Joints where a contribution's RMS reaches the joint's noise (where a cause shows)."""
+    v = np.flatnonzero(np.sqrt(np.mean(contrib ** 2, axis=0)) >= sigma)
+    return v if len(v) else np.array([int(np.argmax(np.sqrt(np.mean(contrib ** 2, axis=0)) / sigma))])
+
+
+def _eligible(st: dict, k: int, nh: int) -> bool:
+    return (st["delta_bic"] < -BIC_MARGIN and st["heldout_delta_loglik"] < -BIC_MARGIN
+            and st["heldout_reduction"] >= MIN_REDUCTION)
+
+
+def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
+                  *, max_causes: int = MAX_CAUSES, verbose: bool = False, ne=None) -> list[Cause]:
+    """Greedy forward selection with joint refits and a final backward pass (module docstring);
+    ``ne``: effective sample sizes (:func:`effective_sizes`)."""
+    fitter = _Fitter(r, nf, sigma, ne)
+    n_dof = r.shape[1]
+    chosen: list[Cause] = []
+
+    def residual_without(skip: int | None) -> np.ndarray:
+        keep = [c for i, c in enumerate(chosen) if i != skip]
+        if not keep:
+            return r
+        thetas = fitter.solve([c.cand for c in keep])
+        out = r.copy()
+        for c, th in zip(keep, thetas):
+            out -= fitter.contribution(c.cand, th, n_dof)
+        return out
+
+    def refit() -> np.ndarray:
+        if not chosen:
+            return r
+        thetas = fitter.solve([c.cand for c in chosen])
+        out = r.copy()
+        for c, th in zip(chosen, thetas):
+            c.theta = th
+            out -= fitter.contribution(c.cand, th, n_dof)
+        return out
+
+    cur = r
+    banned: set[tuple[str, str]] = set()
+    for _ in range(max_causes + 4):
+        if len(chosen) >= max_causes:
+            break
+        best = None
+        eligible = []
+        fitgood: list = []
+        for cand in cands:
+            if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
+                continue
+            if (cand.effect, cand.where) in banned:
+                continue
+            fam = _family(cand.effect)
+            rival = next((i for i, c in enumerate(chosen) if c.where == cand.where and _family(c.effect) == fam
+                          and fam in FAMILIES), None)
+            base = cur if rival is None else residual_without(rival)
+            k_extra = cand.n_params - (chosen[rival].cand.n_params if rival is not None else 0)
+            others = [c for i, c in enumerate(chosen) if i != rival]
+            overlap = [c for c in others if len(np.intersect1d(c.cand.cols, cand.cols))]
+            etype = BY_NAME[cand.effect]
+            if any(_collinear(cand, c.cand, nf) for c in overlap):
+                continue  # not separable from a cause already named on this joint
+            if overlap:  # re-estimate the causes on the same joints together with the candidate
+                ths = fitter.solve([c.cand for c in others] + [cand])
+                if not _plausible_all(ctx, [c.cand for c in others], ths[:-1]):
+                    continue
+                theta = ths[-1]
+                new = r.copy()
+                for c, th in zip(others, ths[:-1]):
+                    new -= fitter.contribution(c.cand, th, n_dof)
+                contrib = fitter.contribution(cand, theta, n_dof)
+                new -= contrib
+            else:
+                theta = fitter.solve([cand], base)[0]
+                contrib = fitter.contribution(cand, theta, n_dof)
+                new = base - contrib
+            params = etype.params(theta, cand.hyper, ctx, cand.where)
+            if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
+                continue
+            if not etype.plausible(params, ctx, cand.where):
+                continue
+            ref = cur if rival is not None else base
+            st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
+            st["snr"] = _snr(contrib[:nf], sigma)
+            if st["snr"] < MIN_SNR:
+                continue
+            if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
+                continue
+            if rival is None and st["delta_bic"] < -BIC_MARGIN:
+                fitgood.append((st["delta_bic"], cand))
+            if os.environ.get("HIRO_DEBUG_SEL"):
+                print("     ", cand.effect, cand.where, {k: round(v, 2) for k, v in st.items()})
+            if not _eligible(st, k_extra, len(r) - nf):
+                continue
+            if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
+                continue  # a richer law of the same family must earn its parameters on held-out data
+            st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, len(r) - nf))
+            eligible.append((st, cand, theta, params, rival))
+            if best is None or st["heldout_score"] < best[0]["heldout_score"]:
+                best = eligible[-1]
+        if best is None:
+            pair = _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof)
+            if pair is None:
+                break
+            for cand, theta, st in pair:
+                params = BY_NAME[cand.effect].params(theta, cand.hyper, ctx, cand.where)
+                chosen.append(Cause(cand.effect, cand.where, params, dict(st), cand=cand, theta=theta))
+            cur = refit()
+            if verbose:
+                progress(f"causes {pair[0][0].effect} at {pair[0][0].where} + {pair[1][0].effect} at "
+                         f"{pair[1][0].where} (only together)", True)
+            continue
+        # parsimony: a simpler member of the same family at the same place wins when its held-out
+        # error is within SIMPLER_TOLERANCE of the best one's
+        fam = _family(best[1].effect)
+        for e in eligible:
+            if (e[1].where == best[1].where and _family(e[1].effect) == fam and e[1].n_params < best[1].n_params
+                    and (1 - e[0]["heldout_reduction"]) <= (1 + SIMPLER_TOLERANCE) * (1 - best[0]["heldout_reduction"])):
+                if e[1].n_params < best[1].n_params:
+                    best = e
+        st, cand, theta, params, rival = best
+        cause = Cause(cand.effect, cand.where, params, {k: float(v) for k, v in st.items()}, cand=cand, theta=theta)
+        old_rival = chosen[rival] if rival is not None else None
+        if rival is not None:
+            chosen[rival] = cause
+        else:
+            chosen.append(cause)
+        cur = refit()
+        bad = [c for c in chosen if not BY_NAME[c.effect].plausible(
+            BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where), ctx, c.where)]
+        if bad:  # the joint refit made a cause implausible: undo this step and never retry it
+            if rival is not None:
+                chosen[rival] = old_rival
+            else:
+                chosen.pop()
+            banned.add((cand.effect, cand.where))
+            cur = refit()
+            continue
+        if verbose:
+            progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
+                     f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
+    cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
+    # backward pass: drop causes that the others make redundant
+    changed = True
+    while changed and len(chosen) > 1:
+        changed = False
+        for i, c in enumerate(chosen):
+            without = residual_without(i)
+            st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
+            if not _eligible(st, c.cand.n_params, len(r) - nf):
+                rest = [x.cand for j, x in enumerate(chosen) if j != i]
+                if not _plausible_all(ctx, rest, fitter.solve(rest)):
+                    continue  # the others need it to stay physical: keep it
+                chosen.pop(i)
+                cur = refit()
+                changed = True
+                break
+    if len(chosen) > 1:
+        cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
+    # final parameters from the joint refit, evidence of each cause given the others
+    cur = refit()
+    for i, c in enumerate(chosen):
+        c.params = BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where)
+        without = residual_without(i)
+        st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
+        c.evidence.update({k: float(v) for k, v in st.items()})
+        contrib = fitter.contribution(c.cand, c.theta, n_dof)
+        c.evidence["snr"] = _snr(contrib[:nf], sigma)
+        c.visible = visible_columns(contrib[:nf], sigma)
+    return chosen
+
+
+PAIR_POOL = 10
+GN_STEPS = 2
+COLLINEAR = 0.95
+
+
+def _same_signature(c: Candidate, earlier: Candidate) -> bool:
+    """A one-parameter candidate whose regressor is (up to scale) that of an earlier, simpler one
+    on the same joints, e.g. the mass error of a link sitting on its joint's axis, which only adds
+    inertia about that axis: an armature. The data cannot tell them apart; the earlier name is kept."""
+    if c.phi.shape[2] != 1 or earlier.phi.shape[2] != 1 or not np.array_equal(np.sort(c.cols), np.sort(earlier.cols)):
+        return False
+    x = c.phi[:, np.argsort(c.cols), 0].ravel()
+    y = earlier.phi[:, np.argsort(earlier.cols), 0].ravel()
+    if np.std(x) == 0 or np.std(y) == 0:
+        return False
+    return abs(float(np.corrcoef(x, y)[0, 1])) > 0.999
+
+
+def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
+    """Two one-joint candidates on the same joint whose regressors correlate above
+    :data:`COLLINEAR` on the fit rows (e.g. a load-dependent friction when the torque is mostly
+    damping): the data cannot tell them apart."""
+    if len(a.cols) != 1 or len(b.cols) != 1 or a.cols[0] != b.cols[0]:
+        return False
+    for i in range(a.phi.shape[2]):
+        for j in range(b.phi.shape[2]):
+            x, y = a.phi[:nf, 0, i], b.phi[:nf, 0, j]
+            if np.std(x) > 0 and np.std(y) > 0 and abs(np.corrcoef(x, y)[0, 1]) > COLLINEAR:
+                return True
+    return False
+
+
+def _plausible_all(ctx, cands, thetas) -> bool:
+    for c, th in zip(cands, thetas):
+        p = BY_NAME[c.effect].params(th, c.hyper, ctx, c.where)
+        if not all(np.isfinite(v) for v in p.values() if isinstance(v, float)):
+            return False
+        if not BY_NAME[c.effect].plausible(p, ctx, c.where):
+            return False
+    return True
+
+
+def _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof):
+    """Two causes that pass the tests only together (each alone extrapolates badly to the held-out
+    part), among the :data:`PAIR_POOL` best single fits; None when no pair is eligible."""
+    pool = [c for _, c in sorted(fitgood, key=lambda x: x[0])[:PAIR_POOL]]
+    best = None
+    for i in range(len(pool)):
+        for j in range(i + 1, len(pool)):
+            a, b = pool[i], pool[j]
+            if a.where == b.where and (a.effect == b.effect or (_family(a.effect) == _family(b.effect)
+                                                                 and _family(a.effect) in FAMILIES)):
+                continue
+            ths = fitter.solve([a, b], cur)
+            if not _plausible_all(ctx, [a, b], ths):
+                continue
+            ca, cb = fitter.contribution(a, ths[0], n_dof), fitter.contribution(b, ths[1], n_dof)
+            if min(_snr(ca[:nf], sigma), _snr(cb[:nf], sigma)) < MIN_SNR:
+                continue
+            cols = np.union1d(a.cols, b.cols)
+            st = _stats(cur, cur - ca - cb, cols, nf, sigma, a.n_params + b.n_params, fitter.ne)
+            if not _eligible(st, a.n_params + b.n_params, len(cur) - nf):
+                continue
+            st["heldout_score"] = st["heldout_delta_loglik"] + (a.n_params + b.n_params) * math.log(max(2, len(cur) - nf))
+            if best is None or st["heldout_score"] < best[0]["heldout_score"]:
+                best = (st, [(a, ths[0], st), (b, ths[1], st)])
+    return None if best is None else best[1]
+
+
+def _total(r_new: np.ndarray, nf: int, k: int, ne=None) -> tuple[float, float]:
+    """(fit BIC, held-out log-likelihood term) of a whole residual, per-joint Gaussian, with the
+    effective sample sizes ``ne`` (see :func:`_stats`)."""
+    rss_f = np.sum(r_new[:nf] ** 2, axis=0) + 1e-300
+    rss_h = np.sum(r_new[nf:] ** 2, axis=0) + 1e-300
+    n_f = float(nf) if ne is None else ne[0]
+    n_h = float(len(r_new) - nf) if ne is None else ne[1]
+    kf = math.log(max(2.0, float(np.min(n_f))))
+    return float(np.sum(n_f * np.log(rss_f)) + k * kf), float(np.sum(n_h * np.log(rss_h)))
+
+
+def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, rounds: int = 3):
+    """Replace a chosen cause by another candidate on the same joints when that lowers the fit BIC
+    of the whole residual without worsening the held-out part (escapes greedy local optima, e.g.
+    a spring + armature standing in for a mass error + offset)."""
+    cur = refit()
+    if not chosen:
+        return cur
+
+    def residual_of(cs):
+        ths = fitter.solve([c for c in cs])
+        out = r.copy()
+        for c, th in zip(cs, ths):
+            out -= fitter.contribution(c, th, n_dof)
+        return out, ths
+
+    for _ in range(rounds):
+        k_now = sum(c.cand.n_params for c in chosen)
+        bic_now, ho_now = _total(cur, nf, k_now, fitter.ne)
+        best = None
+        for i, old in enumerate(chosen):
+            for cand in cands:
+                if any(c.cand is cand for c in chosen) or not len(np.intersect1d(cand.cols, old.cand.cols)):
+                    continue
+                cs = [c.cand for c in chosen]
+                cs[i] = cand
+                if len({(c.effect, c.where) for c in cs}) < len(cs):
+                    continue
+                new, ths = residual_of(cs)
+                if not _plausible_all(ctx, cs, ths):
+                    continue
+                contrib = fitter.contribution(cand, ths[i], n_dof)
+                if _snr(contrib[:nf], sigma) < MIN_SNR:
+                    continue
+                if (cand.where == old.where and _family(cand.effect) == _family(old.effect)
+                        and cand.n_params > old.cand.n_params):
+                    continue  # a richer law of the same family: the forward step's parsimony rule decides
+                bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params, fitter.ne)
+                if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                    best = (bic, i, cand)
+        if best is None and len(chosen) >= 2:
+            best = _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of)
+            if best is not None:
+                _, (i, j), (ca, cb) = best
+                if verbose:
+                    progress(f"swap {chosen[i].effect}+{chosen[j].effect} -> {ca.effect} at {ca.where} + "
+                             f"{cb.effect} at {cb.where}", True)
+                chosen[i] = Cause(ca.effect, ca.where, {}, dict(chosen[i].evidence), cand=ca)
+                chosen[j] = Cause(cb.effect, cb.where, {}, dict(chosen[j].evidence), cand=cb)
+                cur = refit()
+                continue
+        if best is None:
+            split = _split_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of)
+            if split is not None:
+                _, i, (ca, cb) = split
+                if verbose:
+                    progress(f"split {chosen[i].effect} at {chosen[i].where} -> {ca.effect} at {ca.where} + "
+                             f"{cb.effect} at {cb.where}", True)
+                ev = dict(chosen[i].evidence)
+                chosen[i] = Cause(ca.effect, ca.where, {}, dict(ev), cand=ca)
+                chosen.append(Cause(cb.effect, cb.where, {}, dict(ev), cand=cb))
+                cur = refit()
+                continue
+        if best is None:
+            break
+        _, i, cand = best
+        if verbose:
+            progress(f"swap {chosen[i].effect} at {chosen[i].where} -> {cand.effect} at {cand.where}", True)
+        chosen[i] = Cause(cand.effect, cand.where, {}, dict(chosen[i].evidence), cand=cand)
+        cur = refit()
+    return cur
+
+
+PAIR_SWAP_POOL = 24
+SPLIT_POOL = 8
+
+
+def _split_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of):
+    """Replace one chosen cause by two candidates on its joints (e.g. a softening spring that
+    stands in for a lighter link plus a rotor inertia) when the pair lowers the fit BIC and the
+    held-out score by :data:`BIC_MARGIN` each; the pool is the :data:`SPLIT_POOL` best single fits."""
+    best = None
+    k_now = sum(c.cand.n_params for c in chosen)
+    for i, old in enumerate(chosen):
+        others = [c.cand for j, c in enumerate(chosen) if j != i]
+        base, _ = residual_of(others) if others else (r, [])
+        pool = [c for c in cands if len(np.intersect1d(c.cols, old.cand.cols)) and c is not old.cand
+                and not any(x.cand is c for x in chosen)]
+        scored = []
+        for c in pool:
+            th = fitter.solve([c], base)[0]
+            new = base - fitter.contribution(c, th, n_dof)
+            scored.append((float(np.sum((new[:nf] / sigma) ** 2)), c))
+        pool = [c for _, c in sorted(scored, key=lambda x: x[0])[:SPLIT_POOL]]
+        for a in range(len(pool)):
+            for b in range(a + 1, len(pool)):
+                ca, cb = pool[a], pool[b]
+                if ca.where == cb.where and _family(ca.effect) == _family(cb.effect):
+                    continue
+                cs = others + [ca, cb]
+                new, ths = residual_of(cs)
+                if not _plausible_all(ctx, cs, ths):
+                    continue
+                if min(_snr(fitter.contribution(ca, ths[-2], n_dof)[:nf], sigma),
+                       _snr(fitter.contribution(cb, ths[-1], n_dof)[:nf], sigma)) < MIN_SNR:
+                    continue
+                bic, ho = _total(new, nf, k_now - old.cand.n_params + ca.n_params + cb.n_params, fitter.ne)
+                if bic < bic_now - BIC_MARGIN and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                    best = (bic, i, (ca, cb))
+    return best
+
+
+def _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of):
+    """Replace two chosen causes by two other candidates on their joints (lower fit BIC, held-out
+    not worse); only when few candidates touch those joints."""
+    best = None
+    k_now = sum(c.cand.n_params for c in chosen)
+    for i in range(len(chosen)):
+        for j in range(i + 1, len(chosen)):
+            cols = np.union1d(chosen[i].cand.cols, chosen[j].cand.cols)
+            pool = [c for c in cands if len(np.intersect1d(c.cols, cols)) and not any(x.cand is c for x in chosen)]
+            if len(pool) > PAIR_SWAP_POOL:
+                continue
+            for a in range(len(pool)):
+                for b in range(a + 1, len(pool)):
+                    ca, cb = pool[a], pool[b]
+                    if ca.where == cb.where and _family(ca.effect) == _family(cb.effect):
+                        continue
+                    cs = [c.cand for c in chosen]
+                    cs[i], cs[j] = ca, cb
+                    new, ths = residual_of(cs)
+                    if not _plausible_all(ctx, cs, ths):
+                        continue
+                    if min(_snr(fitter.contribution(ca, ths[i], n_dof)[:nf], sigma),
+                           _snr(fitter.contribution(cb, ths[j], n_dof)[:nf], sigma)) < MIN_SNR:
+                        continue
+                    k = k_now - chosen[i].cand.n_params - chosen[j].cand.n_params + ca.n_params + cb.n_params
+                    bic, ho = _total(new, nf, k, fitter.ne)
+                    if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                        best = (bic, (i, j), (ca, cb))
+    return best
+
+
+def _structure(d: Data, r: np.ndarray, j: int, sensors: list[str] = ()) -> dict:
+    """Correlation of residual column ``j`` with candidate explanatory signals: sign(q̇), q̇, q, q̈, τ,
+    time and ``|F|`` of the sensors on the joint's own chain."""
+    from hiro.analyses.diagnosis.effects import smooth_sign
+
+    x = r[:, j]
+    out = {}
+    sig = {"sign(dq)": smooth_sign(d.dq[:, j]), "dq": d.dq[:, j], "q": d.q[:, j], "ddq": d.ddq[:, j],
+           "tau": d.tau[:, j], "t": d.t}
+    for s in sensors:
+        sig[f"|F {s}|"] = np.linalg.norm(d.F[s], axis=1)
+    for name, s in sig.items():
+        if np.std(s) > 0 and np.std(x) > 0:
+            out[name] = float(np.corrcoef(x, s)[0, 1])
+    return out
+
+
+def _main_frequency(t: np.ndarray, x: np.ndarray) -> float:
+    if len(x) < 16:
+        return float("nan")
+    dt = float(np.median(np.diff(t)))
+    spec = np.abs(np.fft.rfft(x - x.mean()))
+    f = np.fft.rfftfreq(len(x), dt)
+    return float(f[1:][np.argmax(spec[1:])]) if len(f) > 1 else float("nan")
+
+
+def _signal_rms(replay: Replay, rows: Data, nf: int, r: np.ndarray, fwd: tuple, fwd_all: tuple | None,
+                sres: dict) -> dict:
+    out: dict[str, Any] = {"tau": {}, "q_forward": {}, "force": {}}
+    for i, j in enumerate(replay.joints):
+        out["tau"][j] = {"fit": float(rms(r[:nf, i])), "heldout": float(rms(r[nf:, i])), "unit": "N m"}
+    t, e = fwd
+    for i, j in enumerate(replay.joints):
+        out["q_forward"][j] = {"heldout": float(rms(e[:, i])) if len(e) else None, "unit": "rad"}
+        if fwd_all is not None and len(fwd_all[1]):
+            out["q_forward"][j]["all"] = float(rms(fwd_all[1][:, i]))
+    for s, v in sres.items():
+        out["force"][s] = {"fit": float(rms(v[:nf])), "heldout": float(rms(v[nf:])), "unit": "N"}
+    return out
+
+
+def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
+             progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
+             keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
+    """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
+    that is the held-out part (instead of the second half of ``log``). Raises
+    :class:`hiro.errors.HiroInputError` on bad input."""
+    from hiro.analyses.diagnosis.replay import concat_logs
+
+    from hiro.analyses.diagnosis.replay import concat_many, sidecar_gravity
+
+    t0 = time.perf_counter()
+
+    def read(x, what):
+        if isinstance(x, Log):
+            return x
+        progress(f"reading {what} {x}", progress_on)
+        return read_log(x)
+
+    logs = [read(x, "log") for x in (log if isinstance(log, (list, tuple)) else [log])]
+    held_logs = [] if heldout is None else [read(x, "held-out log") for x in
+                                            (heldout if isinstance(heldout, (list, tuple)) else [heldout])]
+    log = logs[0]
+    log_path = ", ".join(str(lg.path) for lg in logs)
+    setup = resolve_model(log, model)
+    nominal = Replay(setup, [s for s in log.sensors if s in log.f])
+    for lg in logs + held_logs:
+        check_against_model(lg, nominal.skel)
+        if not np.allclose(sidecar_gravity(lg), setup.gravity):
+            raise HiroInputError(f"{lg.path}: gravity {list(sidecar_gravity(lg))} differs from "
+                                 f"{log.path}'s {list(setup.gravity)}: one model cannot replay both")
+    split_at = None
+    starts = []
+    if len(logs) > 1:  # several logs of one device: one model, one set of causes
+        log, starts = concat_many(logs)
+    heldout = None
+    if held_logs:
+        heldout, hstarts = concat_many(held_logs) if len(held_logs) > 1 else (held_logs[0], [0.0])
+        log, split_at = concat_logs(log, heldout)
+        starts = (starts or [0.0]) + [split_at + x - float(held_logs[0].t[0]) for x in hstarts]
+    progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
+    data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
+    rows_idx = np.concatenate([data.fit, data.held])
+    rows = data.take(rows_idx)
+    nf = len(data.fit)
+    progress(f"inverse dynamics on {len(rows_idx)} rows ({nf} fit, {len(rows_idx) - nf} held out)", progress_on)
+    base = nominal.base_dynamics(rows.q, rows.dq, rows.ddq)
+    jac = nominal.jacobians(rows.q)
+    tau_id = nominal.combine(base, jac, rows.F)
+    r = rows.tau - tau_id
+    effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
+    sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
+    n_dof = len(nominal.joints)
+    ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
+    cheap: list[Candidate] = []
+    for etype in LIBRARY:
+        if etype.expensive:
+            continue
+        for c in etype.candidates(ctx):
+            if len(c.cols) and not any(_same_signature(c, o) for o in cheap):
+                c.lb, c.ub = etype.bounds(ctx, c)
+                cheap.append(c)
+    # noise that is not white: its lag-1 correlation and effective sample size, from what neither
+    # the cheap candidates nor a piecewise-constant function of the joint's state explain
+    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white)
+    ratio = rms(r[:nf], axis=0) / sigma
+    screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
+    own = _own_joints(nominal)
+    screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
+    ctx.screen_cols, ctx.screen_sensors = screen, screen_s
+    progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
+    cands: list[Candidate] = [c for c in cheap if c.cols[0] in screen]
+    for etype in LIBRARY:
+        if not etype.expensive:
+            continue
+        for c in etype.candidates(ctx):
+            if len(c.cols) and not any(_same_signature(c, o) for o in cands):
+                c.lb, c.ub = etype.bounds(ctx, c)
+                cands.append(c)
+    progress(f"{len(cands)} candidates; selecting", progress_on)
+    left_out: list = []
+    if data.passive:
+        from hiro.analyses.diagnosis.verdicts import ambiguous_sets
+
+        causes, alts = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
+        ambiguous = ambiguous_sets(causes, alts)
+    else:
+        from hiro.analyses.diagnosis.verdicts import ambiguous_swaps
+
+        if ne is not None:
+            progress("effective sample size per joint (fit): " + ", ".join(
+                f"{nominal.joints[i]} {ne[0][i]:.0f}" for i in range(n_dof) if i in screen) + f" of {nf}", progress_on)
+        causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on, ne=ne)
+        if len(causes) >= max_causes:
+            more = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes + 3, ne=ne)
+            left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
+        causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
+        ambiguous = ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma)
+    # ---- extended model and replays
+    from hiro.analyses.diagnosis.verdicts import partial_causes, unexplained, verdicts
+
+    extended = _extended(setup, nominal.sensors, causes, rows)
+    progress("replaying the nominal and the extended model", progress_on)
+    r_ext = extended.residual(rows)
+    unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+    # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
+    # (not on a passive log: there causes are chosen on the forward simulation, not on this residual)
+    drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
+    if drop:
+        for c in drop:
+            progress(f"{c.effect} at {c.where} moved to the unexplained residual it only partly fits", progress_on)
+        causes = [c for c in causes if c not in drop]
+        extended = _extended(setup, nominal.sensors, causes, rows)
+        r_ext = extended.residual(rows)
+        unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+        for u in unexpl:
+            tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
+                     for c in drop if c.where == u["where"]]
+            if tried:
+                u["partly_fitted_by"] = tried
+    f_nom = nominal.forward(data, "held")
+    f_ext = extended.forward(data, "held")
+    f_all = nominal.forward(data, "all") if data.passive else None
+    s_nom = nominal.sensor_residual(rows, r, jac)
+    s_ext = extended.sensor_residual(rows, r_ext)
+    nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
+    ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
+    for i, j in enumerate(nominal.joints):
+        nom["tau"][j]["noise"] = float(sigma[i])
+        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i,
+                                                [s for s in own if i in own[s] and s in rows.F])
+        nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
+    # per-cause gain on its joints (held-out, tau) and headline gain
+    for c in causes:
+        if data.passive:
+            from hiro.analyses.diagnosis.output_error import forward_error
+
+            others = [(o.effect, o.where, o.params) for o in causes if o is not c]
+            e_wo, n_ho = forward_error(setup, nominal.sensors, data, others, "held")
+            e_all, _ = forward_error(setup, nominal.sensors, data, others + [(c.effect, c.where, c.params)], "held")
+            b, a = math.sqrt(e_wo / n_ho), math.sqrt(e_all / n_ho)
+            c.gain = {"signal": "q_forward", "given": "the other causes", "heldout_rms_before": b,
+                      "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
+            continue
+        cols = c.visible
+        b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
+        c.gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
+                  "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
+    if data.passive and len(f_nom[1]):
+        b, a = float(rms(f_nom[1])), float(rms(f_ext[1]))
+        gain = {"signal": "q_forward", "unit": "rad", "joints": list(nominal.joints)}
+    else:
+        cols = sorted({int(i) for c in causes for i in c.visible}) or list(range(n_dof))
+        b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
+        gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols]}
+    gain.update({"heldout_rms_before": b, "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0})
+    info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf),
+            "rows_log": int(len(log.t)), "rows_analysable": int(data.n_analysable), "max_rows_per_part": int(max_rows),
+            "t_split": data.t_split, "gravity": list(setup.gravity), "tool_pose": setup.tool_pose,
+            "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
+            "candidates": len(cands), "seconds": time.perf_counter() - t0,
+            "filter": f"Savitzky-Golay cubic, window {sg_window(data.dt)} samples ({sg_window(data.dt) * data.dt:.3g} s)",
+            "criteria": {"bic_margin": BIC_MARGIN, "min_heldout_reduction": MIN_REDUCTION}}
+    series = {}
+    if keep_series:
+        series = {"t": rows.t, "nf": nf, "r": r, "r_ext": r_ext, "dq": rows.dq, "q": rows.q, "sigma": sigma,
+                  "f_nom": f_nom, "f_ext": f_ext, "f_all": f_all, "s_nom": s_nom, "s_ext": s_ext,
+                  "full_t": data.full_t, "full_q": data.full_q, "passive": data.passive}
+    if baseline is not None:
+        info["baseline"] = _baseline(baseline, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs=(
+            [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]))
+    if held_logs:
+        info["heldout_log"] = ", ".join(str(lg.path) for lg in held_logs)
+    info["logs"] = [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]
+    if len(info["logs"]) > 1 and len(f_nom[1]):
+        gain["per_log"] = _per_log(f_nom, f_ext, starts or [0.0], info["logs"]) if data.passive else {}
+    info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
+    info["split"] = data.split
+    if data.split_warning:
+        info["split_warning"] = data.split_warning
+    info["noise_lag1_correlation"] = {j: float(rho1[i]) for i, j in enumerate(nominal.joints)}
+    if ne is not None:
+        info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},
+                                     "heldout": {j: float(ne[1][i]) for i, j in enumerate(nominal.joints)}}
+    diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,
+                     {"model": _extended_summary(causes), **ext}, gain, info, series,
+                     verdicts=verdicts(causes, unexpl, ambiguous), unexplained=unexpl, ambiguous=ambiguous)
+    info["seconds"] = time.perf_counter() - t0
+    return diag
+
+
+def _baseline(path, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs) -> dict:
+    """The published parameters of ``path`` in the DART model, scored on the same held-out rows
+    and blocks (:mod:`hiro.analyses.diagnosis.baseline`)."""
+    from hiro.analyses.diagnosis.baseline import load_baseline
+    from hiro.analyses.diagnosis.output_error import forward_error
+
+    causes = load_baseline(path, nominal.joints)
+    out = {"params": str(path), "applied": [{"effect": e, "where": w, "params": p} for e, w, p in causes]}
+    if data.passive:
+        E, n, t, e = forward_error(setup, nominal.sensors, data, causes, "held", series=True)
+        b = float(rms(f_nom[1])) if len(f_nom[1]) else float("nan")
+        a = float(np.sqrt(E / n))
+        out.update({"signal": "q_forward", "unit": "rad", "heldout_rms_before": b, "heldout_rms_after": a,
+                    "reduction": 1 - a / b if b > 0 else 0.0})
+        if len(info_logs) > 1:
+            out["per_log"] = _per_log(f_nom, (t, e), starts or [0.0], info_logs)
+    else:
+        rb = _extended(setup, nominal.sensors, causes, rows).residual(rows)
+        b, a = float(rms(r[nf:])), float(rms(rb[nf:]))
+        out.update({"signal": "tau", "unit": "N m", "heldout_rms_before": b, "heldout_rms_after": a,
+                    "reduction": 1 - a / b if b > 0 else 0.0})
+    return out
+
+
+def _per_log(f_nom, f_ext, starts: list[float], names: list[str]) -> dict:
+    """Held-out forward-simulation RMS [rad] per log of a concatenation (``starts``: each log's first time)."""
+    out = {}
+    edges = list(starts) + [np.inf]
+    for i, name in enumerate(names[: len(starts)]):
+        mn = (f_nom[0] >= edges[i]) & (f_nom[0] < edges[i + 1])
+        me = (f_ext[0] >= edges[i]) & (f_ext[0] < edges[i + 1])
+        if mn.any():
+            out[name] = {"heldout_rms_before": float(rms(f_nom[1][mn])),
+                         "heldout_rms_after": float(rms(f_ext[1][me])) if me.any() else None, "unit": "rad"}
+    return out
+
+
+def _extended_summary(causes: list[Cause]) -> list[dict]:
+    how = {"coulomb_friction": "DART joint Coulomb friction", "viscous_friction": "DART joint damping",
+           "armature": "rotor inertia body (hiro.model.set_armature)", "mass_error": "link mass and inertia scaled",
+           "encoder_offset": "position sensor offset", "backlash": "position sensor backlash",
+           "transmission_compliance": "position sensor compliance", "time_delay": "torque applied late",
+           "sensor_bias": "force sensor bias", "sensor_scale": "force sensor gain"}
+    return [{"effect": c.effect, "where": c.where, "applied_as": how.get(c.effect, "extra joint torque term"),
+             "params": c.params} for c in causes]
+
+
+def _own_joints(replay: Replay) -> dict[str, list[int]]:
+    from hiro.analyses.diagnosis.replay import _ancestor_dofs
+
+    anc = {s: set(_ancestor_dofs(replay.skel, replay.app[s][0])) for s in replay.sensors}
+    out = {}
+    for s in replay.sensors:
+        others = set().union(*[anc[o] for o in replay.sensors if o != s]) if len(replay.sensors) > 1 else set()
+        out[s] = sorted(anc[s] - others)
+    return out
+
+
+def _extended(setup, sensors, causes: list[Cause], rows) -> Replay:
+    """A fresh replay of the model extended by ``causes`` (their :class:`~hiro.analyses.diagnosis.corrections.Corrections`)."""
+    from hiro.analyses.diagnosis.corrections import corrections_for
+
+    return Replay(setup, sensors, corrections_for(setup, sensors, causes, rows))
+
+
+def _gauss_newton(setup, sensors, ctx, fitter, cs: list[Cause], rows, nf, sigma, steps: int = GN_STEPS):
+    """Refine the causes' parameters on the exact (DART) residual of the extended model: the
+    regressors are first order, so a step ``Δθ = LS(Φ, r_exact)`` is a Gauss-Newton step. Returns
+    the causes and their exact residual (n, n_dof)."""
+    res = _extended(setup, sensors, cs, rows).residual(rows)
+    for _ in range(steps):
+        deltas = fitter.solve([x.cand for x in cs], res, at=[x.theta for x in cs])
+        trial = [Cause(x.effect, x.where, BY_NAME[x.effect].params(x.theta + d, x.cand.hyper, ctx, x.where),
+                       x.evidence, x.gain, x.cand, x.theta + d, x.visible) for x, d in zip(cs, deltas)]
+        if not _plausible_all(ctx, [x.cand for x in trial], [x.theta for x in trial]):
+            break
+        res_t = _extended(setup, sensors, trial, rows).residual(rows)
+        if np.sum((res_t[:nf] / sigma) ** 2) >= np.sum((res[:nf] / sigma) ** 2):
+            break
+        cs, res = trial, res_t
+    return cs, res
+
+
+def exact_prune(setup, sensors, ctx, causes: list[Cause], r, rows, nf, sigma, *, cands=(), verbose=False) -> list[Cause]:
+    """Check the linear selection against the exact model: with every cause applied to DART, a
+    cause whose removal (the others re-fitted) raises the held-out weighted RMS of the joints where
+    it shows by less than :data:`MIN_REDUCTION` is dropped (a term the first-order regressors
+    needed for a cross effect, e.g. an armature standing in for mass error × encoder offset); the
+    survivors' parameters are then refined by Gauss-Newton on the exact residual."""
+    if not causes:
+        return causes
+    fitter = _Fitter(r, nf, sigma)
+    n_dof = r.shape[1]
+
+    def refit(cs):
+        ths = fitter.solve([c.cand for c in cs])
+        out = []
+        for c, th in zip(cs, ths):
+            p = BY_NAME[c.effect].params(th, c.cand.hyper, ctx, c.where)
+            out.append(Cause(c.effect, c.where, p, c.evidence, c.gain, c.cand, th, c.visible))
+        return out
+
+    def wrms(res, cols):
+        return float(np.sqrt(np.mean((res[nf:][:, cols] / sigma[cols]) ** 2)))
+
+    # simplify: a law of the same family with fewer parameters (a spring -> an offset) that does as
+    # well once every cause acts exactly
+    for i in range(len(causes)):
+        c = causes[i]
+        simpler = [x for x in cands if x.where == c.where and _family(x.effect) == _family(c.effect)
+                   and _family(c.effect) in FAMILIES and x.n_params < c.cand.n_params]
+        if not simpler or len(causes) < 2:
+            continue
+        full = _extended(setup, sensors, causes, rows).residual(rows)
+        cols = np.unique(np.concatenate([x.visible if x.visible is not None else x.cand.cols for x in causes]))
+        for x in simpler:
+            trial = causes[:i] + [Cause(x.effect, x.where, {}, dict(c.evidence), {}, x, None, c.visible)] + causes[i + 1:]
+            trial = refit(trial)
+            if not _plausible_all(ctx, [y.cand for y in trial], [y.theta for y in trial]):
+                continue
+            trial, res = _gauss_newton(setup, sensors, ctx, fitter, trial, rows, nf, sigma)
+            if wrms(res, cols) <= (1 + SIMPLER_TOLERANCE / 5) * wrms(full, cols):
+                if verbose:
+                    progress(f"simplified {c.effect} -> {x.effect} at {c.where}", True)
+                causes = trial
+                break
+    changed = True
+    while changed and len(causes) >= 2:
+        changed = False
+        full = _extended(setup, sensors, causes, rows).residual(rows)
+        for i, c in enumerate(causes):
+            rest = refit(causes[:i] + causes[i + 1:])
+            if not _plausible_all(ctx, [x.cand for x in rest], [x.theta for x in rest]):
+                continue
+            rest, wo = _gauss_newton(setup, sensors, ctx, fitter, rest, rows, nf, sigma)
+            cols = c.visible if c.visible is not None else c.cand.cols
+            if 1 - wrms(full, cols) / max(wrms(wo, cols), 1e-300) < MIN_REDUCTION:
+                if verbose:
+                    progress(f"dropped {c.effect} at {c.where}: not needed once the others act exactly", True)
+                causes = rest
+                for x in causes:
+                    contrib = fitter.contribution(x.cand, x.theta, n_dof)
+                    x.visible = visible_columns(contrib[:nf], sigma)
+                changed = True
+                break
+    causes, _ = _gauss_newton(setup, sensors, ctx, fitter, causes, rows, nf, sigma)
+    return causes
+
+
+def _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, verbose) -> list[Cause]:
+    """Output-error selection for passive logs (:mod:`hiro.analyses.diagnosis.output_error`)."""
+    from hiro.analyses.diagnosis.output_error import select_passive
+
+    fitter = _Fitter(r, nf, sigma)
+    n_dof = r.shape[1]
+
+    def id_fit_set(sub, rss: bool = False):
+        thetas = fitter.solve(list(sub))
+        if rss:
+            new = r[:nf] - fitter.contribution(sub[0], thetas[0], n_dof)[:nf]
+            return float(np.sum((new / sigma) ** 2))
+        out = []
+        for cand, th in zip(sub, thetas):
+            etype = BY_NAME[cand.effect]
+            p = etype.params(th, cand.hyper, ctx, cand.where)
+            if not (all(np.isfinite(v) for v in p.values() if isinstance(v, float)) and etype.plausible(p, ctx, cand.where)):
+                return None
+            out.append(p)
+        return out
+
+    found, alts = select_passive(setup, nominal.sensors, data, cands, id_fit_set, ctx, bic_margin=BIC_MARGIN,
+                                 min_reduction=MIN_REDUCTION, max_causes=max_causes, families=FAMILIES,
+                                 verbose=verbose)
+    by_key = {(c.effect, c.where): c for c in cands}
+    return [Cause(f["effect"], f["where"], f["params"], f["evidence"], cand=by_key.get((f["effect"], f["where"])))
+            for f in found], alts
