@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 #: A joint's held-out residual RMS above this multiple of its noise scale may be unexplained.
-UNEXPLAINED_RATIO = 2.0
+UNEXPLAINED_RATIO = 3.0
 #: Held-out R² of the best one-variable structure for an ``unexplained`` verdict (and at least
 #: :data:`R2_CHANCE` x bins / n_eff, what chance gives).
 UNEXPLAINED_R2 = 0.2
