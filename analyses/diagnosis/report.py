@@ -138,6 +138,15 @@ def summary_text(diag) -> str:
               f"Gain (held-out {g['signal']} RMS [{g['unit']}]): {g['heldout_rms_before']:.4g} -> "
               f"{g['heldout_rms_after']:.4g}, reduction {100 * g['reduction']:.1f} %",
               f"time: {diag.info['seconds']:.1f} s"]
+    b = diag.info.get("baseline")
+    if b:
+        lines.insert(-1, f"Baseline {b['params']} in the DART model (held-out {b['signal']} RMS [{b['unit']}]): "
+                         f"{b['heldout_rms_before']:.4g} -> {b['heldout_rms_after']:.4g}, reduction "
+                         f"{100 * b['reduction']:.1f} %")
+    for name, v in (g.get("per_log") or {}).items():
+        lines.insert(-1, f"  {name}: held-out RMS {v['heldout_rms_before']:.4g} -> {v['heldout_rms_after']:.4g} {v['unit']}"
+                         + (f" (baseline {b['per_log'][name]['heldout_rms_after']:.4g})"
+                            if b and name in (b.get("per_log") or {}) else ""))
     return "\n".join(lines) + "\n"
 
 
