@@ -123,7 +123,7 @@ def summary_text(diag) -> str:
                              f"({100 * g['reduction']:.1f} %)")
     left = diag.info.get("left_out_by_cap") or []
     if left:
-        lines.append(f"  cause cap (--max-causes) reached; also eligible but left out: "
+        lines.append("  cause cap (--max-causes) reached; also eligible but left out: "
                      + ", ".join(f"{x['effect']} at {x['where']}" for x in left))
     for u in getattr(diag, "unexplained", []):
         lines.append(f"Unexplained at {u['where']}: held-out RMS {u['heldout_rms']:.4g} {u['unit']} = {u['ratio']:.1f} x noise, "
