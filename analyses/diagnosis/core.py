@@ -280,17 +280,20 @@ def saturated_residual(cands: list[Candidate], r: np.ndarray, nf: int, sigma: np
     column (unbounded least squares), each part (fit rows, held-out rows) on itself."""
     n_dof = r.shape[1]
 
+    by_col: dict[int, list] = {}
+    for c in cands:
+        if c.effect in MEASURED_REGRESSORS:
+            continue
+        for k, j in enumerate(np.asarray(c.cols, int)):
+            by_col.setdefault(int(j), []).append((c.phi, k))
+
     def saturated(part: slice) -> np.ndarray:
         rr = r[part]
         out = rr.copy()
         if len(rr) < 10:
             return out
-        for j in range(n_dof):
-            cols = [c.phi[part][:, list(c.cols).index(j), :] for c in cands
-                    if c.effect not in MEASURED_REGRESSORS and j in c.cols]
-            if not cols:
-                continue
-            A = np.concatenate(cols, axis=1)
+        for j, lst in by_col.items():  # joint by joint: each column on every regressor that reaches it
+            A = np.concatenate([phi[part, k, :] for phi, k in lst], axis=1)
             sc = np.sqrt(np.mean(A * A, axis=0))
             A = A[:, sc > 0] / sc[sc > 0]
             if A.shape[1] == 0:
