@@ -270,8 +270,11 @@ def read_log(path: str | Path, model: Any = None, *, sensors: Iterable[str] | No
     spec = _parse_header(path, header)
     required = {i for i, c in enumerate(header) if spec[c][0] in ("t", "q")}
     data = None
-    if not re.search(r"(?i)nan|inf", "\n".join(body)):
-        filled = re.sub(r"(^|,)(?=,|$)", r"\1nan", "\n".join(body), flags=re.M)
+    joined = "\n".join(body)
+    low = joined.lower()  # (plain substring tests: a case-insensitive regex over 25 MB takes seconds)
+    if "nan" not in low and "inf" not in low:
+        empty = ",," in joined or ",\n" in joined or "\n," in joined or joined.startswith(",") or joined.endswith(",")
+        filled = re.sub(r"(^|,)(?=,|$)", r"\1nan", joined, flags=re.M) if empty else joined
         try:
             data = np.loadtxt(io.StringIO(filled), delimiter=",", ndmin=2, dtype=float)
         except ValueError:
