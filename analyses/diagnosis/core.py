@@ -244,6 +244,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
 
     sat = saturated_residual(cands, r, nf, sigma_white)
+    fine = sat.copy()
     for part in (slice(0, nf), slice(nf, None)):
         for j in range(r.shape[1]):
             x = sat[part, j]
@@ -252,12 +253,18 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
                 x = x - _bin_means(v, x, by)
             sat[part, j] = x
+            if len(x) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
+                x = x - _bin_means(d.q[:, j], x, None, NOISE_FINE_BINS)
+            fine[part, j] = x
     rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
+    rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = sigma_white / np.sqrt(1.0 - rho1)
+    noise_model.sigma_fine = sigma_white / np.sqrt(1.0 - np.minimum(rho1, rho1_fine))
     return sigma, (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])), rho1
 
 
 NOISE_BINS = 12
+NOISE_FINE_BINS = 48
 
 
 def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
@@ -278,7 +285,6 @@ def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) 
 def saturated_residual(cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray) -> np.ndarray:
     """The residual left when every candidate regressor reaching a joint is fitted to that joint's
     column (unbounded least squares), each part (fit rows, held-out rows) on itself."""
-    n_dof = r.shape[1]
 
     by_col: dict[int, list] = {}
     for c in cands:
@@ -885,7 +891,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
     r_ext = extended.residual(rows)
-    unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+    sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
+    unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne[1] if ne is not None else None)
     # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
     # (not on a passive log: there causes are chosen on the forward simulation, not on this residual)
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -895,7 +902,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         causes = [c for c in causes if c not in drop]
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = extended.residual(rows)
-        unexpl = unexplained(rows, r_ext, nf, sigma, nominal.joints, ne[1] if ne is not None else None)
+        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne[1] if ne is not None else None)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]
