@@ -52,12 +52,14 @@ def no_work(monkeypatch):
     (["simulate", "excitation", "--duration", "nan", "--out", "{tmp}/a.csv"], "--duration"),
     (["simulate", "excitation", "--duration", "0.01", "--dt", "1e-9", "--out", "{tmp}/a.csv"], "--dt must be in"),
     (["simulate", "excitation", "--duration", "1", "--seed", "-3", "--out", "{tmp}/a.csv"], "--seed must be an integer >= 0"),
+    (["place", "knife", "--seed", "-1"], "--seed must be an integer >= 0"),
+    (["design", "knife", "--contacts", "{tmp}/none.toml", "--seed", "-2"], "--seed must be an integer >= 0"),
     (["bench", "connect", "--repeat", "0"], "--repeat must be a number > 0"),
     (["bench", "model", "--ticks", "-1"], "--ticks must be a number > 0"),
     (["bench", "view", "--duration", "1e9"], "--duration must be at most 600"),
     (["bench", "diagnose", "--start", "-1"], "--start must be a number >= 0"),
 ])
-def test_absurd_sizes_and_seeds_are_one_line_exit_2(capsys, tmp_path, argv, needle):
+def test_absurd_sizes_and_seeds_are_one_line_exit_2(capsys, tmp_path, no_work, argv, needle):
     argv = [a.format(tmp=tmp_path) for a in argv]
     _refused(capsys, *argv, needle=needle)
     assert list(tmp_path.iterdir()) == []
@@ -159,3 +161,15 @@ def test_check_output_rule(tmp_path):
         with pytest.raises(HiroInputError, match=msg) as e:
             check_output(**kwargs)
         assert str(e.value).startswith(kwargs["arg"])
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["connect", "knife", "--poses", "abc"], "argument --poses: invalid int value: 'abc'"),
+    (["view"], "the following arguments are required: TOOL|LOG"),
+    (["simulate", "excitation", "--duration", "1"], "required: --out"),
+])
+def test_argument_errors_are_one_line_exit_2(capsys, argv, needle):
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    err = capsys.readouterr().err
+    assert e.value.code == 2 and err.count("\n") == 1 and needle in err and "usage:" not in err, err
