@@ -14,13 +14,27 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.linalg import _umath_linalg
 
-_solve = _umath_linalg.solve
-_solve1 = _umath_linalg.solve1
-_inv = _umath_linalg.inv
-_det = _umath_linalg.det
-_svd = _umath_linalg.svd
+try:  # numpy's private gufunc module (numpy 1.x and 2.x); without it, plain numpy.linalg
+    from numpy.linalg import _umath_linalg
+
+    _solve, _solve1 = _umath_linalg.solve, _umath_linalg.solve1
+    _inv, _det, _svd = _umath_linalg.inv, _umath_linalg.det, _umath_linalg.svd
+except (ImportError, AttributeError):  # pragma: no cover
+    def _solve(a, b, signature=None):
+        return np.linalg.solve(a, b)
+
+    def _solve1(a, b, signature=None):
+        return np.linalg.solve(a, b)
+
+    def _inv(a, signature=None):
+        return np.linalg.inv(a)
+
+    def _det(a, signature=None):
+        return np.linalg.det(a)
+
+    def _svd(a, signature=None):
+        return np.linalg.svd(a, compute_uv=False)
 
 
 def _finite(x) -> bool:
