@@ -7,30 +7,24 @@
                     receives, and the error; for a tool joint the hinge torque as well
     metrics.json    the experiment's figures
 
-The folder is written to a temporary sibling and renamed into place; an existing folder is
-replaced only with ``force=True``; a missing parent folder is an error (nothing is created above it).
+The folder follows the one report rule (:mod:`hiro.report_folder`): written to a temporary
+sibling and put in place; only a previous report is replaced (with ``force=True``), never a folder
+holding anything else, an input or the run's own log.
 """
 
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from hiro.errors import HiroInputError, OutputExistsError
+from hiro.report_folder import check_report_folder, write_report_folder
 
 
-def check_report_dir(folder, force: bool) -> Path:
-    folder = Path(folder)
-    if not folder.parent.is_dir():
-        raise HiroInputError(f"--report {folder}: parent folder {folder.parent} does not exist")
-    if folder.exists() and not force:
-        raise OutputExistsError(f"--report {folder}: exists already (use --force to overwrite)")
-    return folder
+def check_report_dir(folder, force: bool, inputs=()) -> Path:
+    """The report-folder rule of :mod:`hiro.report_folder`, checked before any work."""
+    return check_report_folder(folder, force=force, inputs=inputs)
 
 
 def _plots(res, tmp: Path, title: str) -> None:
@@ -77,22 +71,11 @@ def _plots(res, tmp: Path, title: str) -> None:
     fig.tight_layout(); fig.savefig(tmp / "tracking.png", dpi=100); plt.close(fig)
 
 
-def write_report(folder, res, title: str, *, force: bool = False) -> Path:
-    folder = check_report_dir(folder, force)
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-    try:
+def write_report(folder, res, title: str, *, force: bool = False, inputs=()) -> Path:
+    """Write the PNGs and ``metrics.json`` (module docstring) through :func:`hiro.report_folder.write_report_folder`."""
+    def fill(tmp: Path) -> None:
         _plots(res, tmp, title)
         (tmp / "metrics.json").write_text(json.dumps({"metrics": res.metrics, "events": res.events}, indent=2,
                                                      default=float), encoding="utf-8")
-        os.chmod(tmp, 0o755)
-        if folder.exists():
-            old = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.old."))
-            os.replace(folder, old / "x")
-            os.replace(tmp, folder)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return folder
+
+    return write_report_folder(folder, fill, command=f"hiro simulate {title}", force=force, inputs=inputs)

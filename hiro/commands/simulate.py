@@ -41,7 +41,8 @@ def _controller_run(args: argparse.Namespace) -> int:
     check_solver(args.solver)
     if args.report:
         from hiro.analyses.control_report import check_report_dir
-        check_report_dir(args.report, args.force)
+        inputs = [out] + ([args.friction_comp] if args.friction_comp else [])
+        check_report_dir(args.report, args.force, inputs=inputs)
     if args.friction_comp:
         from hiro.friction_table import load_friction_table
         load_friction_table(args.friction_comp)
@@ -56,7 +57,7 @@ def _controller_run(args: argparse.Namespace) -> int:
     write_log(out, res.log)
     if args.report:
         from hiro.analyses.control_report import write_report
-        write_report(args.report, res, args.experiment, force=args.force)
+        write_report(args.report, res, args.experiment, force=args.force, inputs=inputs)
     summary = {"log": str(out), "sidecar": str(out.with_suffix(".json")), "rows": res.log.n,
                "report": args.report, "metrics": res.metrics, "events": res.events}
     if args.json:

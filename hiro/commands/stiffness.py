@@ -36,24 +36,14 @@ def _run(args: argparse.Namespace) -> int:
     res = sweep(dampings, k_step=args.k_step, k_max=args.k_max, fingers=args.fingers,
                 duration=args.trial_duration, progress=None if args.quiet else Progress("stiffness"))
     if report is not None:
-        import tempfile
-        import os
-        import shutil
-        from pathlib import Path
-        tmp = Path(tempfile.mkdtemp(dir=report.parent, prefix=f".{report.name}."))
-        try:
+        from hiro.report_folder import write_report_folder
+
+        def fill(tmp):
             plot(res, tmp / "stiffness.png")
             (tmp / "stiffness.json").write_text(json.dumps(res, indent=2, default=float), encoding="utf-8")
             (tmp / "stiffness.txt").write_text(format_table(res) + "\n", encoding="utf-8")
-            os.chmod(tmp, 0o755)
-            if report.exists():
-                old = Path(tempfile.mkdtemp(dir=report.parent, prefix=f".{report.name}.old."))
-                os.replace(report, old / "x"); os.replace(tmp, report); shutil.rmtree(old, ignore_errors=True)
-            else:
-                os.replace(tmp, report)
-        except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
-            raise
+
+        write_report_folder(report, fill, command="hiro stiffness", force=args.force)
     if args.json:
         print(json.dumps(res, indent=2, default=float))
     else:
