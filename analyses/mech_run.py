@@ -218,6 +218,29 @@ def workspace_png(res: dict, w) -> bytes:
     return buf.getvalue()
 
 
+def report_files(folder: str | Path, analysis: str) -> list[Path]:
+    """The files ``--report`` writes for ``analysis``: ``<analysis>.json``, ``.txt`` (and ``workspace.png``)."""
+    folder = Path(folder)
+    names = [f"{analysis}.json", f"{analysis}.txt"] + (["workspace.png"] if analysis == "workspace" else [])
+    return [folder / n for n in names]
+
+
+def check_report(folder: str | Path, analysis: str, *, force: bool = False) -> None:
+    """Before any work: the parent exists, the folder is a folder, and (without ``force``) none of
+    the files this analysis writes exists. Other files in the folder are never touched, so several
+    analyses can share one report folder."""
+    folder = Path(folder)
+    if not folder.parent.is_dir():
+        raise HiroInputError(f"--report {folder}: the parent folder {folder.parent} does not exist")
+    if folder.exists() and not folder.is_dir():
+        raise HiroInputError(f"--report {folder}: exists and is not a folder")
+    for p in report_files(folder, analysis):
+        if p.is_dir() or p.is_symlink():
+            raise HiroInputError(f"--report: {p} is a folder or a link; name another report folder")
+        if p.exists() and not force:
+            raise HiroInputError(f"--report: {p} exists; add --force to replace it")
+
+
 def write_report(folder: str | Path, res: dict, w, *, force: bool = False) -> list[Path]:
     """``<analysis>.json``, ``<analysis>.txt`` and (workspace) ``workspace.png`` in ``folder``.
     The folder's parent must exist; existing files are replaced only with ``force``."""

@@ -111,3 +111,22 @@ def test_simulate_report_next_to_its_own_log_or_a_users_folder_is_refused(tmp_pa
     assert code == 2 and "not a previous hiro report" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
     assert [p.name for p in r.iterdir()] == ["notes.txt"] and (r / "notes.txt").read_text() == "keep me"
+
+
+def test_mechanism_report_is_checked_before_the_analysis_runs(tmp_path, capsys, monkeypatch):
+    import hiro.analyses.mech_run
+
+    def boom(*a, **k):
+        raise AssertionError("the analysis ran before the report folder was checked")
+
+    monkeypatch.setattr(hiro.analyses.mech_run, "run", boom)
+    r = tmp_path / "rep"
+    r.mkdir()
+    (r / "workspace.json").write_text("mine")
+    (r / "other.txt").write_text("mine too")
+    code = main(["mechanism", "seven-dof-haptic", "workspace", "--report", str(r)])
+    err = capsys.readouterr().err
+    assert code == 2 and "--force" in err and err.count("\n") == 1, err
+    code = main(["mechanism", "seven-dof-haptic", "workspace", "--report", str(tmp_path / "no" / "rep")])
+    assert code == 2 and "does not exist" in capsys.readouterr().err
+    assert (r / "workspace.json").read_text() == "mine" and (r / "other.txt").read_text() == "mine too"

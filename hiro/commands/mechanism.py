@@ -23,14 +23,11 @@ from hiro.errors import HiroInputError
 
 
 def _run(args: argparse.Namespace) -> int:
-    from hiro.analyses.mech_run import dumps, run, summary, write_report
+    from hiro.analyses.mech_run import check_report, dumps, run, summary, write_report
     from hiro.progress import Progress
 
     if args.report:
-        from pathlib import Path
-
-        if not Path(args.report).parent.is_dir():
-            raise HiroInputError(f"--report {args.report}: the parent folder {Path(args.report).parent} does not exist")
+        check_report(args.report, args.analysis, force=args.force)
     if args.voxel is not None and not args.voxel > 0:
         raise HiroInputError(f"--voxel {args.voxel}: must be > 0 m")
     if args.samples is not None and not 1 <= args.samples <= 1000:
