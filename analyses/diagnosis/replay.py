@@ -530,7 +530,9 @@ class Replay:
             if not cols:
                 continue
             A = jac[s][:, cols, :]  # (n, k, 3)
-            out[s] = np.einsum("nij,nj->ni", np.linalg.pinv(A), r[:, cols]) * self.f_scale.get(s, 1.0)
+            # rcond 1e-3: a force direction the sensor's own joints barely feel (a straight, singular
+            # finger) is not observable from their torques; it is left out instead of amplified
+            out[s] = np.einsum("nij,nj->ni", np.linalg.pinv(A, rcond=1e-3), r[:, cols]) * self.f_scale.get(s, 1.0)
         return out
 
     # -- forward simulation ------------------------------------------------------------------
