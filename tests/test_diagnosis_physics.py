@@ -188,24 +188,51 @@ def test_split_halves_that_differ_in_direction_are_rebalanced():
 
 # ---- unexplained and ambiguous ------------------------------------------------------------------------
 
-def test_cogging_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
+def _first_draw(seed, effect, **kw):
     from hiro.analyses.diagnosis.adversarial import draw_adversarial
 
+    for s in range(seed, seed + 60):  # the first draw of ``effect`` on the pendulum
+        c = draw_adversarial(s, duration=4.0, setups=("pendulum",), **kw)
+        if c.hidden and c.hidden[0].effect == effect:
+            return s, c
+    raise AssertionError(f"no {effect} drawn from seeds {seed}..{seed + 59}")
+
+
+def test_saturation_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
     seed = draw_seed(800000)
     print(f"outside-vocabulary seed {seed}")
-    case = None
-    for s in range(seed, seed + 50):  # the first draw of a cogging torque on the pendulum
-        c = draw_adversarial(s, duration=4.0, setups=("pendulum",), outside=True)
-        if c.hidden and c.hidden[0].effect == "cogging_torque":
-            case = c
-            break
-    assert case is not None
+    s, case = _first_draw(seed, "torque_saturation", outside=True)
     d = diagnose(case.log, keep_series=False)
     assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained, d.names())
     assert not d.causes, (s, d.names())
     u = d.unexplained[0]
     assert u["ratio"] > 2 and set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
+
+
+def test_cogging_torque_is_named_with_its_period():
+    """A cogging / cable torque A sin(2π q/P + φ) re-simulated in the perturbed plant (once outside
+    the vocabulary, now in it): named at the servo, with its period and amplitude, nothing else."""
+    seed = draw_seed(800000)
+    print(f"cogging seed {seed}")
+    s, case = _first_draw(seed, "cogging_torque", outside=False, n_effects=1)
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("cogging_torque", "servo")}, (s, d.names(), d.unexplained)
+    truth, got = case.hidden[0].params, {c.effect: c.params for c in d.causes}["cogging_torque"]
+    assert got["P"] == pytest.approx(truth["P"], rel=0.05), (s, truth, got)
+    assert got["amplitude_1"] == pytest.approx(truth["A"], rel=0.25), (s, truth, got)
+    assert not d.unexplained, (s, d.unexplained)
+
+
+def test_cogging_regressor_is_the_fourier_series():
+    from hiro.analyses.diagnosis.effects.cogging import cogging, fourier_columns
+
+    q = np.linspace(-1, 1, 50)
+    cols = fourier_columns(q, 0.3, 2)
+    p = {"P": 0.3, "a_1": 0.2, "b_1": -0.1, "a_2": 0.05, "b_2": 0.01}
+    assert np.allclose(np.column_stack(cols) @ [0.2, -0.1, 0.05, 0.01], cogging(q, p))
+    assert np.allclose(cogging(q, p), 0.2 * np.sin(2 * np.pi * q / 0.3) - 0.1 * np.cos(2 * np.pi * q / 0.3)
+                       + 0.05 * np.sin(4 * np.pi * q / 0.3) + 0.01 * np.cos(4 * np.pi * q / 0.3))
 
 
 def test_separating_experiment_names_what_differs():

@@ -9,10 +9,11 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
   (:data:`LENGTH_TOL` = 0.1 %: a tenth of a millimetre on HIRO's links; a 1 % inertia error on the arm is a real mass error, and named);
 * **effects are re-simulated in that plant** (DART: joint friction, damping, rotor inertia, link
   inertia, unlogged joint torques ``τ(q, q̇)``, an actuator map for a saturation), drawn from the
-  whole vocabulary, either sign where physics allows both (springs, offsets, delays and leads), or
-  **outside the vocabulary** with probability :data:`P_OUTSIDE` (a cogging / cable torque
-  ``A sin(2π q/P + φ)``, a torque saturation): those must come back ``unexplained``, not as a
-  wrong cause; two effects may share a joint;
+  whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)`` among them), either sign where
+  physics allows both (springs, offsets, delays and leads), or **outside the vocabulary** with
+  probability :data:`P_OUTSIDE` (a torque saturation, an actuator dead band
+  ``sign(τ) max(|τ| − δ, 0)``): those must come back ``unexplained``, not as a wrong cause; two
+  effects may share a joint;
 * **noise is coloured and quantised**: torque noise is white noise low-passed by a first-order
   filter of time constant ``U(50, 200) ms`` and rescaled to the same RMS as
   :data:`hiro.analyses.diagnosis.hidden.NOISE`; encoder positions are quantised to
@@ -41,8 +42,8 @@ P_OUTSIDE = 0.2
 ENCODER_BITS = {"pendulum": 12, "hiro3": 16, "hiro3+knife": 16}
 TAU_C = (0.05, 0.2)
 VOCABULARY = ("coulomb_friction", "viscous_friction", "armature", "mass_error", "torque_offset",
-              "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction")
-OUTSIDE = ("cogging_torque", "torque_saturation")
+              "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction", "cogging_torque")
+OUTSIDE = ("torque_saturation", "torque_dead_band")
 SETUPS = ("hiro3", "hiro3+knife", "pendulum")
 
 
@@ -90,6 +91,13 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
             if np.sqrt(np.mean(np.maximum(cut, 0) ** 2)) >= snr * sigma:
                 return Hidden(eff, where, {"limit": float(frac * peak)})
         return None
+    if eff == "torque_dead_band":
+        # the actuator gives sign(τ) max(|τ| − δ, 0): the part taken away, min(|τ|, δ), has the drawn size
+        peak = float(np.max(np.abs(tau)))
+        for frac in np.linspace(0.01, 0.5, 50):
+            if np.sqrt(np.mean(np.minimum(np.abs(tau), frac * peak) ** 2)) >= snr * sigma:
+                return Hidden(eff, where, {"dead_band": float(frac * peak)})
+        return None
     if eff == "position_dependent_torque":
         k = float(rng.choice([-1.0, 1.0])) * snr * sigma / np.std(q)
         return Hidden(eff, where, {"k": k, "q_0": float(np.mean(q) + rng.uniform(-0.5, 0.5) * np.std(q))})
@@ -109,7 +117,7 @@ def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base
     base = plant_for([h for h in hidden if h.effect in ("coulomb_friction", "viscous_friction", "armature",
                                                          "mass_error", "torque_offset", "position_dependent_torque")],
                      joints)
-    extras, limits = [], {}
+    extras, limits, bands = [], {}, {}
     for h in hidden:
         j = joints.index(h.where) if h.where in joints else None
         p = h.params
@@ -120,6 +128,8 @@ def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base
             extras.append(lambda q, dq, j=j, p=p: _e(len(joints), j, -p["A"] * np.sin(2 * np.pi * q[j] / p["P"] + p["phi"])))
         elif h.effect == "torque_saturation":
             limits[j] = p["limit"]
+        elif h.effect == "torque_dead_band":
+            bands[j] = p["dead_band"]
 
     def modify(sk):
         modify_base(sk)
@@ -138,9 +148,11 @@ def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base
         out = np.array(tau, float)
         for j, lim in limits.items():
             out[j] = np.clip(out[j], -lim, lim)
+        for j, band in bands.items():
+            out[j] = np.sign(out[j]) * max(abs(out[j]) - band, 0.0)
         return out
 
-    return Plant(modify=modify, extra_torque=extra, actuator=actuator if limits else None)
+    return Plant(modify=modify, extra_torque=extra, actuator=actuator if limits or bands else None)
 
 
 def _e(n, j, v):
@@ -221,7 +233,8 @@ def _draw(rng, setup, base, k, pool) -> list[Hidden]:
             continue
         if any(_same_finger(h.where, where) for h in out if h.where != where):
             continue
-        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "position_dependent_torque", "time_delay"):
+        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "torque_dead_band",
+                   "position_dependent_torque", "time_delay"):
             h = _size_extra(rng, setup, base, eff, where)
         else:
             h = _size(rng, setup, base, eff, where, rows)

@@ -36,13 +36,13 @@ import numpy as np
 
 from hiro.analyses.diagnosis.replay import Data, Replay, Setup, progress
 
-FIXED_KEYS = {"q_mean", "tau_eps", "mass_nominal"}
+FIXED_KEYS = {"q_mean", "tau_eps", "mass_nominal", "amplitude_1"}
 MAX_SUBSET = 4
 MAX_SUBSETS = 400
 #: effects that can act in a passive forward simulation (not sensor/timing models of inputs)
 PASSIVE_EFFECTS = ("coulomb_friction", "viscous_friction", "armature", "torque_offset", "encoder_offset",
                    "stribeck_friction", "friction_asymmetry", "position_dependent_friction",
-                   "position_dependent_torque")
+                   "position_dependent_torque", "cogging_torque")
 
 
 def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str, dict]], part: str,

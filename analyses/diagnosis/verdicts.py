@@ -45,6 +45,7 @@ DEPENDS = {
     "encoder_offset": "gravity through the posture", "backlash": "the sign of the load",
     "transmission_compliance": "the load torque", "time_delay": "the rate of change of the torque",
     "sensor_bias": "nothing in the sensor frame", "sensor_scale": "the contact force",
+    "cogging_torque": "the position, periodically",
 }
 _PAIRS = {
     frozenset({"armature", "position_dependent_torque"}):

@@ -18,6 +18,7 @@ effect (JSON name)             extra torque the model needs / sensor model  appl
 ``friction_asymmetry``         ``f_+ max(s,0) + f_− min(s,0)``             extra term
 ``torque_offset``              ``τ_0``                                     extra term
 ``position_dependent_torque``  ``k (q − q_0)`` (a spring, a cable preload)  extra term
+``cogging_torque``             ``Σ_h a_h sin(2πhq/P) + b_h cos(2πhq/P)``    extra term
 ``armature``                   ``I_a`` on the joint's rotor (DART's exact   ``hiro.model.set_armature``
                                effect, incl. parallel upstream axes)
 ``mass_error``                 link mass and inertia × (1 + σ)             DART body inertia
@@ -142,6 +143,7 @@ UNITS = {
     "encoder_offset": {"delta": "rad"}, "backlash": {"b": "rad", "tau_eps": "N m"},
     "transmission_compliance": {"k": "N m/rad"}, "time_delay": {"d": "s"},
     "sensor_bias": {"b_x": "N", "b_y": "N", "b_z": "N"}, "sensor_scale": {"scale": "1"},
+    "cogging_torque": {"P": "rad", "a_1": "N m", "b_1": "N m", "a_2": "N m", "b_2": "N m", "amplitude_1": "N m"},
 }
 
 
