@@ -323,3 +323,28 @@ def test_several_logs_one_model_and_the_published_baseline(tmp_path, capsys):
     capsys.readouterr()
     assert main(["diagnose", logs[0], "--baseline", str(tmp_path / "nope.json"), "--quiet"]) == 2
     assert "--baseline" in capsys.readouterr().err
+
+
+def test_torque_sensor_gain_is_named_and_its_pendulum_twin_is_ambiguous():
+    """A joint torque sensor reading g τ (a perturbed plant, coloured quantised noise): on HIRO the
+    gain of one joint is named with its value; on the one-link pendulum it has exactly the
+    signature of the link's mass error, and the answer says it is ambiguous, with both."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
+
+    seed = draw_seed(820000)
+    print(f"torque-sensor gain seed {seed}")
+    rng = np.random.default_rng(seed)
+    g = float(rng.choice([0.9, 1.1]))
+    case = draw_adversarial(seed, duration=4.0, setups=("hiro3",), clean=True)
+    case.log.tau["arm_j3"] = g * case.log.tau["arm_j3"]
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("torque_sensor_gain", "arm_j3")}, (seed, g, d.names())
+    assert d.causes[0].params["gain"] == pytest.approx(g, abs=0.02), (seed, g, d.causes[0].params)
+    case = draw_adversarial(seed, duration=4.0, setups=("pendulum",), clean=True)
+    case.log.tau["servo"] = g * case.log.tau["servo"]
+    d = diagnose(case.log, keep_series=False)
+    named = d.names()
+    assert named in ({("torque_sensor_gain", "servo")}, {("mass_error", "pendulum")}), (seed, g, named)
+    pairs = [{(x["effect"], x["where"]) for x in a["kept"] + a["alternative"]} for a in d.ambiguous]
+    assert {("torque_sensor_gain", "servo"), ("mass_error", "pendulum")} in pairs, (seed, d.ambiguous)
+    assert "ambiguous" in d.verdicts

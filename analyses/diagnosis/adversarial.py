@@ -9,7 +9,7 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
   (:data:`LENGTH_TOL` = 0.1 %: a tenth of a millimetre on HIRO's links; a 1 % inertia error on the arm is a real mass error, and named);
 * **effects are re-simulated in that plant** (DART: joint friction, damping, rotor inertia, link
   inertia, unlogged joint torques ``τ(q, q̇)``, an actuator map for a saturation), drawn from the
-  whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)`` among them), either sign where
+  whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)`` and a torque-sensor gain among them), either sign where
   physics allows both (springs, offsets, delays and leads), or **outside the vocabulary** with
   probability :data:`P_OUTSIDE` (a torque saturation, an actuator dead band
   ``sign(τ) max(|τ| − δ, 0)``): those must come back ``unexplained``, not as a wrong cause; two
@@ -42,7 +42,8 @@ P_OUTSIDE = 0.2
 ENCODER_BITS = {"pendulum": 12, "hiro3": 16, "hiro3+knife": 16}
 TAU_C = (0.05, 0.2)
 VOCABULARY = ("coulomb_friction", "viscous_friction", "armature", "mass_error", "torque_offset",
-              "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction", "cogging_torque")
+              "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction", "cogging_torque",
+              "torque_sensor_gain")
 OUTSIDE = ("torque_saturation", "torque_dead_band")
 SETUPS = ("hiro3", "hiro3+knife", "pendulum")
 
@@ -98,6 +99,9 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
             if np.sqrt(np.mean(np.minimum(np.abs(tau), frac * peak) ** 2)) >= snr * sigma:
                 return Hidden(eff, where, {"dead_band": float(frac * peak)})
         return None
+    if eff == "torque_sensor_gain":
+        g = 1.0 + float(rng.choice([-1.0, 1.0])) * snr * sigma / max(float(np.sqrt(np.mean(tau ** 2))), 1e-12)
+        return Hidden(eff, where, {"gain": g}) if 0.85 <= g <= 1.2 else None
     if eff == "position_dependent_torque":
         k = float(rng.choice([-1.0, 1.0])) * snr * sigma / np.std(q)
         return Hidden(eff, where, {"k": k, "q_0": float(np.mean(q) + rng.uniform(-0.5, 0.5) * np.std(q))})
@@ -190,6 +194,8 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
     for h in case.hidden:
         if h.effect == "encoder_offset":
             log.q[h.where] = log.q[h.where] + h.params["delta"]
+        elif h.effect == "torque_sensor_gain":  # the sensor reads g times the torque that acts
+            log.tau[h.where] = h.params["gain"] * log.tau[h.where]
         elif h.effect == "time_delay":
             m = int(round(abs(h.params["d"]) / dt))
             tau = log.tau[h.where]
@@ -233,7 +239,7 @@ def _draw(rng, setup, base, k, pool) -> list[Hidden]:
             continue
         if any(_same_finger(h.where, where) for h in out if h.where != where):
             continue
-        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "torque_dead_band",
+        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "torque_dead_band", "torque_sensor_gain",
                    "position_dependent_torque", "time_delay"):
             h = _size_extra(rng, setup, base, eff, where)
         else:

@@ -543,6 +543,36 @@ def _same_signature(c: Candidate, earlier: Candidate) -> bool:
     return abs(float(np.corrcoef(x, y)[0, 1])) > 0.999
 
 
+def _twin(c: Candidate, earlier: list[Candidate], twins: list) -> bool:
+    """Whether ``c`` has the signature of an earlier candidate (:func:`_same_signature`); a twin of
+    another effect is remembered in ``twins`` as ``(earlier, c)``, to be reported ``ambiguous``."""
+    for o in earlier:
+        if _same_signature(c, o):
+            if o.effect != c.effect:
+                twins.append((o, c))
+            return True
+    return False
+
+
+def _twin_ambiguities(causes, twins, ambiguous) -> list[dict]:
+    """``ambiguous`` entries for named causes whose regressor another effect shares exactly on this
+    data (e.g. a torque-sensor gain and the mass of a one-link pendulum): the data cannot choose."""
+    from hiro.analyses.diagnosis.verdicts import separating_experiment
+
+    out, seen = [], {(a["kept"][0]["effect"], a["kept"][0]["where"], a["alternative"][0]["effect"],
+                      a["alternative"][0]["where"]) for a in ambiguous if a["kept"] and a["alternative"]}
+    for c in causes:
+        for kept, dropped in twins:
+            key = (c.effect, c.where, dropped.effect, dropped.where)
+            if (kept.effect, kept.where) == (c.effect, c.where) and key not in seen:
+                seen.add(key)
+                out.append({"kept": [{"effect": c.effect, "where": c.where}],
+                            "alternative": [{"effect": dropped.effect, "where": dropped.where}],
+                            "evidence": {"regressor_correlation_above": 0.999},
+                            "separating_experiment": separating_experiment({c.effect}, {dropped.effect})})
+    return out
+
+
 def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
     """Two one-joint candidates on the same joint whose regressors correlate above
     :data:`COLLINEAR` on the fit rows (e.g. a load-dependent friction when the torque is mostly
@@ -842,11 +872,12 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     n_dof = len(nominal.joints)
     ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
     cheap: list[Candidate] = []
+    twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
     for etype in LIBRARY:
         if etype.expensive:
             continue
         for c in etype.candidates(ctx):
-            if len(c.cols) and not any(_same_signature(c, o) for o in cheap):
+            if len(c.cols) and not _twin(c, cheap, twins):
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cheap.append(c)
     # noise that is not white: its lag-1 correlation and effective sample size, from what neither
@@ -863,7 +894,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         if not etype.expensive:
             continue
         for c in etype.candidates(ctx):
-            if len(c.cols) and not any(_same_signature(c, o) for o in cands):
+            if len(c.cols) and not _twin(c, cands, twins):
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
     progress(f"{len(cands)} candidates; selecting", progress_on)
@@ -885,6 +916,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
             left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
         causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
         ambiguous = ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma)
+    ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
     # ---- extended model and replays
     from hiro.analyses.diagnosis.verdicts import partial_causes, unexplained, verdicts
 

@@ -14,6 +14,7 @@ Fields (``n`` = number of model DOFs, in the skeleton's DOF order ``joints``):
 ``q_terms``            callables ``(q_meas, τ_model) -> (m, n)``: ``q_meas − q_true`` (backlash,
                        compliance)
 ``tau_delay``          (n,) torque timing [s]: the logged torque acts ``d`` late (``d < 0``: early)
+``tau_gain``           (n,) torque-sensor gains: ``τ_meas = g τ_true`` (1: none)
 ``f_bias``, ``f_scale``  sensor -> bias [N] (3,), gain: ``F_meas = bias + scale F_true``
 ``extra_terms``        callables ``(Data) -> (m, n)``: extra joint torque the model needs [N·m]
 ``load_terms``         ``(joint index, μ)``: friction ``μ |τ_model| s(q̇)`` on the model's own load
@@ -39,6 +40,7 @@ class Corrections:
     q_offset: np.ndarray | None = None
     q_terms: list = field(default_factory=list)
     tau_delay: np.ndarray | None = None
+    tau_gain: np.ndarray | None = None
     f_bias: dict = field(default_factory=dict)
     f_scale: dict = field(default_factory=dict)
     extra_terms: list = field(default_factory=list)
@@ -49,6 +51,7 @@ class Corrections:
         self.coulomb = np.zeros(n) if self.coulomb is None else self.coulomb
         self.q_offset = np.zeros(n) if self.q_offset is None else self.q_offset
         self.tau_delay = np.zeros(n) if self.tau_delay is None else self.tau_delay
+        self.tau_gain = np.ones(n) if self.tau_gain is None else self.tau_gain
         for s in self.sensors:
             self.f_bias.setdefault(s, np.zeros(3))
             self.f_scale.setdefault(s, 1.0)

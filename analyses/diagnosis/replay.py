@@ -435,6 +435,7 @@ class Replay:
     f_bias = property(lambda self: self.corr.f_bias)
     f_scale = property(lambda self: self.corr.f_scale)
     tau_delay = property(lambda self: self.corr.tau_delay)
+    tau_gain = property(lambda self: self.corr.tau_gain)
     extra_terms = property(lambda self: self.corr.extra_terms)
     q_terms = property(lambda self: self.corr.q_terms)
     coulomb = property(lambda self: self.corr.coulomb)
@@ -451,8 +452,9 @@ class Replay:
         return {s: (v - self.f_bias.get(s, 0.0)) / self.f_scale.get(s, 1.0) for s, v in F.items() if s in self.app}
 
     def true_tau(self, data: Data, t: np.ndarray, tau: np.ndarray, dtau: np.ndarray) -> np.ndarray:
-        """τ acting at ``t``: the logged torque delayed by ``tau_delay`` (first order)."""
-        return tau - self.tau_delay * dtau
+        """τ acting at ``t``: the logged torque delayed by ``tau_delay`` (first order), divided by
+        the torque sensor's gain ``tau_gain`` (``τ_meas = g τ_true``)."""
+        return (tau - self.tau_delay * dtau) / self.tau_gain
 
     # -- inverse dynamics --------------------------------------------------------------------
     def jacobians(self, qt: np.ndarray, sensors=None) -> dict[str, np.ndarray]:

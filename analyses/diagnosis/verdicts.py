@@ -46,6 +46,7 @@ DEPENDS = {
     "transmission_compliance": "the load torque", "time_delay": "the rate of change of the torque",
     "sensor_bias": "nothing in the sensor frame", "sensor_scale": "the contact force",
     "cogging_torque": "the position, periodically",
+    "torque_sensor_gain": "the whole torque the joint transmits",
 }
 _PAIRS = {
     frozenset({"armature", "position_dependent_torque"}):
@@ -56,6 +57,9 @@ _PAIRS = {
     frozenset({"torque_offset", "encoder_offset"}):
         "hold or swing the joint about postures where gravity's gradient differs (an encoder offset "
         "scales with it, a torque offset does not)",
+    frozenset({"mass_error", "torque_sensor_gain"}):
+        "check the torque sensor against a calibrated reference, or add a known payload: a gain "
+        "scales every torque of the joint, a mass error only the link's inertia and weight",
     frozenset({"coulomb_friction", "torque_offset"}):
         "move in both directions over the same range of q",
     frozenset({"coulomb_friction", "viscous_friction"}):

@@ -28,6 +28,7 @@ effect (JSON name)             extra torque the model needs / sensor model  appl
 ``time_delay``                 ``τ_acting(t) = τ_log(t − d)`` → ``d τ̇``     torque timing model
 ``sensor_bias``                ``F_meas = F + b`` (sensor frame)            force sensor model
 ``sensor_scale``               ``F_meas = g F``                            force sensor model
+``torque_sensor_gain``         ``τ_meas = g τ`` → ``(g − 1) τ_ID``          torque sensor model
 =============================  =========================================  =======================
 
 Regressors that involve the model (armature, mass, encoder, sensor) are exact finite differences
@@ -144,6 +145,7 @@ UNITS = {
     "transmission_compliance": {"k": "N m/rad"}, "time_delay": {"d": "s"},
     "sensor_bias": {"b_x": "N", "b_y": "N", "b_z": "N"}, "sensor_scale": {"scale": "1"},
     "cogging_torque": {"P": "rad", "a_1": "N m", "b_1": "N m", "a_2": "N m", "b_2": "N m", "amplitude_1": "N m"},
+    "torque_sensor_gain": {"gain": "1"},
 }
 
 
