@@ -206,7 +206,9 @@ def test_saturation_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
     assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained, d.names())
     assert not d.causes, (s, d.names())
     u = d.unexplained[0]
-    assert u["ratio"] > 2 and set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
+    # a saturation may clip on one part only: then the residual is large on the fit rows alone
+    assert max(u["ratio"], u.get("ratio_fit_rows", 0.0)) > 2, (s, u)
+    assert set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
 
 

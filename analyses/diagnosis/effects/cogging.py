@@ -22,7 +22,7 @@ from hiro.analyses.diagnosis.effects.base import EffectType, _col_term, _local
 #: Numbers of harmonics tried.
 COGGING_HARMONICS = (1, 2)
 #: Periods over the joint's range of motion on the grid.
-COGGING_CYCLES = tuple(np.round(np.arange(1.5, 10.0001, 0.1), 2))
+COGGING_CYCLES = tuple(np.round(np.arange(2.0, 10.0001, 0.1), 2))
 #: Largest Fourier coefficient as a fraction of the joint's effort limit.
 COGGING_MAX_FRACTION = 0.1
 
