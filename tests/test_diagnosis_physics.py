@@ -188,24 +188,53 @@ def test_split_halves_that_differ_in_direction_are_rebalanced():
 
 # ---- unexplained and ambiguous ------------------------------------------------------------------------
 
-def test_cogging_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
+def _first_draw(seed, effect, **kw):
     from hiro.analyses.diagnosis.adversarial import draw_adversarial
 
+    for s in range(seed, seed + 60):  # the first draw of ``effect`` on the pendulum
+        c = draw_adversarial(s, duration=4.0, setups=("pendulum",), **kw)
+        if c.hidden and c.hidden[0].effect == effect:
+            return s, c
+    raise AssertionError(f"no {effect} drawn from seeds {seed}..{seed + 59}")
+
+
+def test_saturation_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
     seed = draw_seed(800000)
     print(f"outside-vocabulary seed {seed}")
-    case = None
-    for s in range(seed, seed + 50):  # the first draw of a cogging torque on the pendulum
-        c = draw_adversarial(s, duration=4.0, setups=("pendulum",), outside=True)
-        if c.hidden and c.hidden[0].effect == "cogging_torque":
-            case = c
-            break
-    assert case is not None
+    s, case = _first_draw(seed, "torque_saturation", outside=True)
     d = diagnose(case.log, keep_series=False)
     assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained, d.names())
     assert not d.causes, (s, d.names())
     u = d.unexplained[0]
-    assert u["ratio"] > 2 and set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
+    # a saturation may clip on one part only: then the residual is large on the fit rows alone
+    assert max(u["ratio"], u.get("ratio_fit_rows", 0.0)) > 2, (s, u)
+    assert set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
+
+
+def test_cogging_torque_is_named_with_its_period():
+    """A cogging / cable torque A sin(2π q/P + φ) re-simulated in the perturbed plant (once outside
+    the vocabulary, now in it): named at the servo, with its period and amplitude, nothing else."""
+    seed = draw_seed(800000)
+    print(f"cogging seed {seed}")
+    s, case = _first_draw(seed, "cogging_torque", outside=False, n_effects=1)
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("cogging_torque", "servo")}, (s, d.names(), d.unexplained)
+    truth, got = case.hidden[0].params, {c.effect: c.params for c in d.causes}["cogging_torque"]
+    assert got["P"] == pytest.approx(truth["P"], rel=0.05), (s, truth, got)
+    assert got["amplitude_1"] == pytest.approx(truth["A"], rel=0.25), (s, truth, got)
+    assert not d.unexplained, (s, d.unexplained)
+
+
+def test_cogging_regressor_is_the_fourier_series():
+    from hiro.analyses.diagnosis.effects.cogging import cogging, fourier_columns
+
+    q = np.linspace(-1, 1, 50)
+    cols = fourier_columns(q, 0.3, 2)
+    p = {"P": 0.3, "a_1": 0.2, "b_1": -0.1, "a_2": 0.05, "b_2": 0.01}
+    assert np.allclose(np.column_stack(cols) @ [0.2, -0.1, 0.05, 0.01], cogging(q, p))
+    assert np.allclose(cogging(q, p), 0.2 * np.sin(2 * np.pi * q / 0.3) - 0.1 * np.cos(2 * np.pi * q / 0.3)
+                       + 0.05 * np.sin(4 * np.pi * q / 0.3) + 0.01 * np.cos(4 * np.pi * q / 0.3))
 
 
 def test_separating_experiment_names_what_differs():
@@ -296,3 +325,28 @@ def test_several_logs_one_model_and_the_published_baseline(tmp_path, capsys):
     capsys.readouterr()
     assert main(["diagnose", logs[0], "--baseline", str(tmp_path / "nope.json"), "--quiet"]) == 2
     assert "--baseline" in capsys.readouterr().err
+
+
+def test_torque_sensor_gain_is_named_and_its_pendulum_twin_is_ambiguous():
+    """A joint torque sensor reading g τ (a perturbed plant, coloured quantised noise): on HIRO the
+    gain of one joint is named with its value; on the one-link pendulum it has exactly the
+    signature of the link's mass error, and the answer says it is ambiguous, with both."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
+
+    seed = draw_seed(820000)
+    print(f"torque-sensor gain seed {seed}")
+    rng = np.random.default_rng(seed)
+    g = float(rng.choice([0.9, 1.1]))
+    case = draw_adversarial(seed, duration=4.0, setups=("hiro3",), clean=True)
+    case.log.tau["arm_j3"] = g * case.log.tau["arm_j3"]
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("torque_sensor_gain", "arm_j3")}, (seed, g, d.names())
+    assert d.causes[0].params["gain"] == pytest.approx(g, abs=0.02), (seed, g, d.causes[0].params)
+    case = draw_adversarial(seed, duration=4.0, setups=("pendulum",), clean=True)
+    case.log.tau["servo"] = g * case.log.tau["servo"]
+    d = diagnose(case.log, keep_series=False)
+    named = d.names()
+    assert named in ({("torque_sensor_gain", "servo")}, {("mass_error", "pendulum")}), (seed, g, named)
+    pairs = [{(x["effect"], x["where"]) for x in a["kept"] + a["alternative"]} for a in d.ambiguous]
+    assert {("torque_sensor_gain", "servo"), ("mass_error", "pendulum")} in pairs, (seed, d.ambiguous)
+    assert "ambiguous" in d.verdicts

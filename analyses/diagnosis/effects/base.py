@@ -18,6 +18,7 @@ effect (JSON name)             extra torque the model needs / sensor model  appl
 ``friction_asymmetry``         ``f_+ max(s,0) + f_− min(s,0)``             extra term
 ``torque_offset``              ``τ_0``                                     extra term
 ``position_dependent_torque``  ``k (q − q_0)`` (a spring, a cable preload)  extra term
+``cogging_torque``             ``Σ_h a_h sin(2πhq/P) + b_h cos(2πhq/P)``    extra term
 ``armature``                   ``I_a`` on the joint's rotor (DART's exact   ``hiro.model.set_armature``
                                effect, incl. parallel upstream axes)
 ``mass_error``                 link mass and inertia × (1 + σ)             DART body inertia
@@ -27,6 +28,7 @@ effect (JSON name)             extra torque the model needs / sensor model  appl
 ``time_delay``                 ``τ_acting(t) = τ_log(t − d)`` → ``d τ̇``     torque timing model
 ``sensor_bias``                ``F_meas = F + b`` (sensor frame)            force sensor model
 ``sensor_scale``               ``F_meas = g F``                            force sensor model
+``torque_sensor_gain``         ``τ_meas = g τ`` → ``(g − 1) τ_ID``          torque sensor model
 =============================  =========================================  =======================
 
 Regressors that involve the model (armature, mass, encoder, sensor) are exact finite differences
@@ -142,6 +144,8 @@ UNITS = {
     "encoder_offset": {"delta": "rad"}, "backlash": {"b": "rad", "tau_eps": "N m"},
     "transmission_compliance": {"k": "N m/rad"}, "time_delay": {"d": "s"},
     "sensor_bias": {"b_x": "N", "b_y": "N", "b_z": "N"}, "sensor_scale": {"scale": "1"},
+    "cogging_torque": {"P": "rad", "a_1": "N m", "b_1": "N m", "a_2": "N m", "b_2": "N m", "amplitude_1": "N m"},
+    "torque_sensor_gain": {"gain": "1"},
 }
 
 
