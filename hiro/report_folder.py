@@ -60,8 +60,8 @@ def check_report_folder(folder: str | Path, *, force: bool = False, inputs: Iter
                         arg: str = "--report") -> Path:
     """Check ``folder`` as a report output (module docstring) before any work; returns it as a Path."""
     s = str(folder)
-    if not s.strip() or s.strip() in (".", ".."):
-        raise HiroInputError(f"{arg} {s!r}: name a new folder for the report")
+    if not s.strip():
+        raise HiroInputError(f"{arg} {s!r}: empty; name a new folder for the report")
     folder = Path(s)
     a = f"{arg} {folder}"
     here = Path.cwd().resolve()

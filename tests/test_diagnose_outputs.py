@@ -61,7 +61,7 @@ def test_report_folder_with_foreign_files_is_refused(small_log, tmp_path, capsys
     (r / "thesis.tex").write_text("precious")
     before = _tree(r)
     code = main(["diagnose", str(small_log), "--report", str(r), "--force", "--quiet"])
-    _one_line_2(capsys, code, "not a previous hiro diagnose report")
+    _one_line_2(capsys, code, "not a previous hiro report")
     assert _tree(r) == before
 
 

@@ -11,23 +11,22 @@ A report folder holds::
     gain.png             held-out RMS per signal, before and after
     sensors.png          model-implied minus measured sensor forces (when the log has sensors)
 
-The folder is written to a temporary sibling and renamed into place; an existing folder is only
-replaced with ``force=True`` (:class:`hiro.errors.OutputExistsError` otherwise).
+The folder follows the one report rule of :mod:`hiro.report_folder` (written beside, put in
+place with a marker listing its files; only a previous report is replaced, with ``force=True``).
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from hiro.atomic import write_atomic
-from hiro.errors import HiroInputError, OutputExistsError
+from hiro.errors import OutputExistsError
+from hiro.report_folder import check_report_folder as _check
+from hiro.report_folder import write_report_folder
 
 N_WORST = 4
 
@@ -263,97 +262,18 @@ def plots(diag, folder: Path) -> list[str]:
     return out
 
 
-#: Every file a report folder can hold (what :func:`plots` and :func:`write_report` write).
-REPORT_FILES = frozenset({"summary.txt", "diagnosis.json", "residuals.png", "structure.png", "spectrum.png",
-                          "forward.png", "gain.png", "sensors.png"})
-
-
-def _is_previous_report(folder: Path) -> bool:
-    """A folder written by :func:`write_report`: only report files, and a ``hiro-diagnosis/1`` JSON."""
-    names = {p.name for p in folder.iterdir()}
-    if not names <= REPORT_FILES or "diagnosis.json" not in names:
-        return False
-    try:
-        doc = json.loads((folder / "diagnosis.json").read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
-        return False
-    return isinstance(doc, dict) and doc.get("format") == "hiro-diagnosis/1"
-
-
 def check_report_folder(folder: str | Path, *, force: bool = False, inputs=()) -> Path:
-    """Refuse (:class:`hiro.errors.HiroInputError`) a report folder whose writing could lose data,
-    before any work is done:
-
-    * the current folder or one of its ancestors (``--report .``), a folder holding an input,
-      a path that is a file (``--report file.json``), a missing parent folder;
-    * an existing folder that holds anything but a previous report (only :data:`REPORT_FILES`
-      and a ``hiro-diagnosis/1`` ``diagnosis.json``): a folder the diagnosis did not create is
-      never deleted; an empty folder is written into;
-    * a previous report without ``force`` (:class:`hiro.errors.OutputExistsError`).
-    """
-    folder = Path(folder)
-    arg = f"--report {folder}"
-    here = Path.cwd().resolve()
-    real = folder.resolve()
-    if real == here or real in here.parents or str(folder).strip() in ("", ".", ".."):
-        raise HiroInputError(f"{arg}: is the current folder or one of its parents; name a new folder for the report")
-    for src in inputs:
-        src = Path(src).resolve()
-        if real == src or real in src.parents:
-            raise HiroInputError(f"{arg}: holds the input {src.name}; name a new folder for the report")
-    if not real.parent.is_dir():
-        raise HiroInputError(f"{arg}: the parent folder {folder.parent} does not exist; create it first")
-    if folder.exists() or folder.is_symlink():
-        if not folder.is_dir() or folder.is_symlink():
-            raise HiroInputError(f"{arg}: exists and is not a folder (a report is a folder); name a new folder")
-        if any(folder.iterdir()):
-            if not _is_previous_report(folder):
-                raise HiroInputError(f"{arg}: the folder holds files that are not a previous hiro diagnose report; "
-                                     f"name a new or empty folder")
-            if not force:
-                raise OutputExistsError(f"{folder}: exists already (use --force to overwrite)")
-    return folder
+    """The one report-folder rule (:mod:`hiro.report_folder`), checked before any work: refuses
+    ``.`` and its parents, a folder holding an input, a file, a missing parent, a folder with
+    anything but a previous report; a previous report needs ``force``."""
+    return _check(folder, force=force, inputs=inputs)
 
 
 def write_report(folder: str | Path, diag, *, force: bool = False, inputs=()) -> Path:
-    """Write the report folder atomically (module docstring). An existing folder is replaced
-    only when it is a previous report and ``force`` is given; an empty folder is written into;
-    anything else is refused (:func:`check_report_folder`)."""
-    folder = check_report_folder(folder, force=force, inputs=inputs)
-    if folder.is_dir() and not any(folder.iterdir()):
-        # an empty folder the user made: fill it (each file renamed into place), never remove it
-        tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-        try:
-            _fill(tmp, diag)
-            for p in sorted(tmp.iterdir()):
-                os.chmod(p, 0o644)
-                os.replace(p, folder / p.name)
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-        return folder
-    tmp = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}."))
-    try:
-        _fill(tmp, diag)
-        os.chmod(tmp, 0o755)
-        if folder.exists():
-            old = Path(tempfile.mkdtemp(dir=folder.parent, prefix=f".{folder.name}.old."))
-            os.replace(folder, old / "x")
-            try:
-                os.replace(tmp, folder)
-            except BaseException:
-                os.replace(old / "x", folder)  # put the previous report back
-                raise
-            # only a previous report (checked above) is removed
-            for p in (old / "x").iterdir():
-                p.unlink()
-            (old / "x").rmdir()
-            old.rmdir()
-        else:
-            os.replace(tmp, folder)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return folder
+    """Write the report folder (module docstring) through :func:`hiro.report_folder.write_report_folder`:
+    only a previous report is replaced (with ``force``), an empty folder is filled in place."""
+    return write_report_folder(folder, lambda tmp: _fill(tmp, diag), command="hiro diagnose", force=force,
+                               inputs=inputs)
 
 
 def _fill(folder: Path, diag) -> None:
