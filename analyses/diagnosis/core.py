@@ -299,15 +299,20 @@ def saturated_residual(cands: list[Candidate], r: np.ndarray, nf: int, sigma: np
         if len(rr) < 10:
             return out
         for j, lst in by_col.items():  # joint by joint: each column on every regressor that reaches it
-            A = np.concatenate([phi[part, k, :] for phi, k in lst], axis=1)
-            sc = np.sqrt(np.mean(A * A, axis=0))
-            A = A[:, sc > 0] / sc[sc > 0]
-            if A.shape[1] == 0:
-                continue
-            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
+            out[:, j] = _project_out(np.concatenate([phi[part, k, :] for phi, k in lst], axis=1), rr[:, j])
         return out
 
     return np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
+
+
+def _project_out(A: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``y`` minus its least-squares fit on the columns of ``A`` (n, k) (columns RMS-scaled, zero
+    columns dropped): what no regressor can explain. ``y`` itself when no column is left."""
+    sc = np.sqrt(np.mean(A * A, axis=0))
+    A = A[:, sc > 0] / sc[sc > 0]
+    if A.shape[1] == 0:
+        return y.copy()
+    return y - A @ np.linalg.lstsq(A, y, rcond=None)[0]
 
 
 #: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
@@ -335,12 +340,7 @@ def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> t
                     if c.effect not in MEASURED_REGRESSORS and j in c.cols]
             if not cols:
                 continue
-            A = np.concatenate(cols, axis=1)
-            sc = np.sqrt(np.mean(A * A, axis=0))
-            A = A[:, sc > 0] / sc[sc > 0]
-            if A.shape[1] == 0:
-                continue
-            out[:, j] = rr[:, j] - A @ np.linalg.lstsq(A, rr[:, j], rcond=None)[0]
+            out[:, j] = _project_out(np.concatenate(cols, axis=1), rr[:, j])
         return out
 
     # each part fitted on itself: this estimates the noise's correlation, it selects nothing
