@@ -26,7 +26,6 @@ baseline is reported); 2 bad input.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 
@@ -79,17 +78,9 @@ def _run(args) -> int:
         written.append(str(write_atomic(outs["sidecar"], side_text)))
     if ok and "plot" in outs:
         written.append(str(write_atomic(outs["plot"], plot_forces(res, outs["plot"]))))
-    if args.json:
-        d = res.as_json()
-        d["written"] = written
-        print(json.dumps(d, indent=2))
-    else:
-        print(format_design(res))
-        for w in written:
-            print(f"wrote {w}")
-        if outs and not ok:
-            print("nothing written: no design passed the check")
-    return 0 if ok else 1
+    from hiro.commands.place import report
+
+    return report(args, res, format_design(res), written, outs, ok, "nothing written: no design passed the check")
 
 
 def register(sub) -> None:

@@ -81,17 +81,24 @@ def _run(args) -> int:
         written.append(str(write_atomic(outs["sidecar"], text)))
         if "urdf" in outs:
             written.append(str(write_atomic(outs["urdf"], spec.urdf.read_bytes())))
+    return report(args, res, format_place(res), written, outs, found,
+                  "nothing written: no pose holds the tool over the whole region")
+
+
+def report(args, res, table: str, written: list[str], outs: dict, ok: bool, failure: str) -> int:
+    """What `place` and `design` print: the JSON (with the files written) or the table, the files
+    written, and ``failure`` when outputs were asked for but nothing passed; exit 0 if ``ok`` else 1."""
     if args.json:
         d = res.as_json()
         d["written"] = written
         print(json.dumps(d, indent=2))
     else:
-        print(format_place(res))
+        print(table)
         for w in written:
             print(f"wrote {w}")
-        if outs and not found:
-            print("nothing written: no pose holds the tool over the whole region")
-    return 0 if found else 1
+        if outs and not ok:
+            print(failure)
+    return 0 if ok else 1
 
 
 def register(sub) -> None:
