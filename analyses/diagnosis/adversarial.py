@@ -6,14 +6,30 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
 * **the plant differs from the model** within stated tolerances: every link's mass and inertia
   scaled by ``1 + U(−INERTIA_TOL, INERTIA_TOL)`` (:data:`INERTIA_TOL` = 0.2 %), and on the set-ups
   without a held tool every joint's offset from its parent by ``1 + U(−LENGTH_TOL, LENGTH_TOL)``
-  (:data:`LENGTH_TOL` = 0.1 %: a tenth of a millimetre on HIRO's links; a 1 % inertia error on the arm is a real mass error, and named);
+  (:data:`LENGTH_TOL` = 0.1 %: a tenth of a millimetre on HIRO's links; a 1 % inertia error on the
+  arm is a real mass error, and named). The same tolerances are the model's *stated* uncertainty
+  (``params/diagnosis.toml``), which the diagnosis may know; the drawn values it never sees;
 * **effects are re-simulated in that plant** (DART: joint friction, damping, rotor inertia, link
-  inertia, unlogged joint torques ``τ(q, q̇)``, an actuator map for a saturation), drawn from the
-  whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)`` and a torque-sensor gain among them), either sign where
-  physics allows both (springs, offsets, delays and leads), or **outside the vocabulary** with
-  probability :data:`P_OUTSIDE` (a torque saturation, an actuator dead band
-  ``sign(τ) max(|τ| − δ, 0)``): those must come back ``unexplained``, not as a wrong cause; two
-  effects may share a joint;
+  inertia, unlogged joint torques ``τ(q, q̇)``, an actuator map for a saturation or a dead band),
+  drawn from the whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)``, a torque-sensor
+  gain, a torque saturation ``clip(u, ±L)`` and an actuator dead band ``sign(u) max(|u| − δ, 0)``
+  among them), either sign where physics allows both (springs, offsets, delays and leads), or
+  **outside the vocabulary** with probability :data:`P_OUTSIDE`; two effects may share a joint;
+* **outside the vocabulary** (:data:`OUTSIDE`, chosen from device physics before any result was
+  looked at; no law of the vocabulary can draw them, so they must come back ``unexplained``, not
+  as a wrong cause):
+
+  - ``periodic_disturbance``: a torque ``A sin(2π f t + φ)`` periodic in **time** at
+    ``f ~ U(5, 12) Hz``, unrelated to the motion (the excitation is 0.15-1.6 Hz): a fan, a pump,
+    a neighbouring machine's vibration;
+  - ``hysteresis_friction``: Dahl's pre-sliding friction ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)`` with
+    a long pre-sliding distance ``F_c/σ₀ = U(0.15, 0.3)`` × the joint's range (a cable sheath, a
+    harmonic drive's flexspline): after every reversal the friction builds up over that distance,
+    which a velocity law ``f(q̇)`` cannot represent;
+  - ``detent``: a local detent at one position ``q_d`` (a magnetic latch, a gear tooth defect),
+    ``τ = −A (x/w) exp((1 − (x/w)²)/2)``, ``x = q − q_d``, of width ``w`` = 1/60 of the range,
+    narrower than the cogging series can draw (its shortest half period is 1/20 of the range);
+
 * **noise is coloured and quantised**: torque noise is white noise low-passed by a first-order
   filter of time constant ``U(50, 200) ms`` and rescaled to the same RMS as
   :data:`hiro.analyses.diagnosis.hidden.NOISE`; encoder positions are quantised to
@@ -43,8 +59,8 @@ ENCODER_BITS = {"pendulum": 12, "hiro3": 16, "hiro3+knife": 16}
 TAU_C = (0.05, 0.2)
 VOCABULARY = ("coulomb_friction", "viscous_friction", "armature", "mass_error", "torque_offset",
               "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction", "cogging_torque",
-              "torque_sensor_gain")
-OUTSIDE = ("torque_saturation", "torque_dead_band")
+              "torque_sensor_gain", "torque_saturation", "actuator_dead_band")
+OUTSIDE = ("periodic_disturbance", "hysteresis_friction", "detent")
 SETUPS = ("hiro3", "hiro3+knife", "pendulum")
 
 
@@ -92,13 +108,30 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
             if np.sqrt(np.mean(np.maximum(cut, 0) ** 2)) >= snr * sigma:
                 return Hidden(eff, where, {"limit": float(frac * peak)})
         return None
-    if eff == "torque_dead_band":
-        # the actuator gives sign(τ) max(|τ| − δ, 0): the part taken away, min(|τ|, δ), has the drawn size
-        peak = float(np.max(np.abs(tau)))
-        for frac in np.linspace(0.01, 0.5, 50):
-            if np.sqrt(np.mean(np.minimum(np.abs(tau), frac * peak) ** 2)) >= snr * sigma:
-                return Hidden(eff, where, {"dead_band": float(frac * peak)})
+    if eff == "actuator_dead_band":
+        # the actuator gives sign(τ) max(|τ| − δ, 0): the part taken away, min(|τ|, δ), has the drawn
+        # size; δ at most the median |τ| (an actuator that drops most of its commands is not controlled)
+        top = float(np.median(np.abs(tau)))
+        for band in np.linspace(0.02, 1.0, 50) * top:
+            if np.sqrt(np.mean(np.minimum(np.abs(tau), band) ** 2)) >= snr * sigma:
+                return Hidden(eff, where, {"dead_band": float(band)})
         return None
+    if eff == "periodic_disturbance":
+        return Hidden(eff, where, {"A": float(np.sqrt(2) * snr * sigma), "f": float(rng.uniform(5.0, 12.0)),
+                                   "phi": float(rng.uniform(0, 2 * np.pi))})
+    if eff == "hysteresis_friction":
+        span = float(np.ptp(q))
+        return Hidden(eff, where, {"F_c": float(1.5 * snr * sigma), "q_c": float(rng.uniform(0.15, 0.3) * span)})
+    if eff == "detent":
+        span = float(np.ptp(q))
+        w = span / 60.0
+        q_d = float(np.quantile(q, rng.uniform(0.2, 0.8)))
+        x = (q - q_d) / w
+        shape = x * np.exp(0.5 * (1 - x * x))
+        own = float(np.sqrt(np.mean(shape ** 2)))
+        if own < 1e-3:
+            return None
+        return Hidden(eff, where, {"A": float(snr * sigma / own), "q_d": q_d, "w": w})
     if eff == "torque_sensor_gain":
         g = 1.0 + float(rng.choice([-1.0, 1.0])) * snr * sigma / max(float(np.sqrt(np.mean(tau ** 2))), 1e-12)
         return Hidden(eff, where, {"gain": g}) if 0.85 <= g <= 1.2 else None
@@ -115,13 +148,16 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
     return None
 
 
-def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base) -> Plant:
+def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base, dt: float = 1e-3) -> Plant:
+    """The plant of ``hidden``; ``dt`` [s]: the simulation step (a disturbance periodic in time and
+    the hysteresis state advance once per call of ``extra_torque``, which the simulation makes once
+    per step)."""
     from hiro.analyses.diagnosis.hidden import plant_for
 
     base = plant_for([h for h in hidden if h.effect in ("coulomb_friction", "viscous_friction", "armature",
                                                          "mass_error", "torque_offset", "position_dependent_torque")],
                      joints)
-    extras, limits, bands = [], {}, {}
+    extras, limits, bands, stateful = [], {}, {}, []
     for h in hidden:
         j = joints.index(h.where) if h.where in joints else None
         p = h.params
@@ -130,10 +166,18 @@ def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base
                                                                       * np.exp(-(dq[j] / p["v_s"]) ** 2)) * np.tanh(dq[j] / 0.02)))
         elif h.effect == "cogging_torque":
             extras.append(lambda q, dq, j=j, p=p: _e(len(joints), j, -p["A"] * np.sin(2 * np.pi * q[j] / p["P"] + p["phi"])))
+        elif h.effect == "detent":
+            def det(q, dq, j=j, p=p):
+                x = (q[j] - p["q_d"]) / p["w"]
+                return _e(len(joints), j, -p["A"] * x * np.exp(0.5 * (1 - x * x)))
+            extras.append(det)
         elif h.effect == "torque_saturation":
             limits[j] = p["limit"]
-        elif h.effect == "torque_dead_band":
+        elif h.effect == "actuator_dead_band":
             bands[j] = p["dead_band"]
+        elif h.effect in ("periodic_disturbance", "hysteresis_friction"):
+            stateful.append((h.effect, j, p))
+    state = {"k": 0, "F": {j: 0.0 for e, j, p in stateful if e == "hysteresis_friction"}, "q": {}}
 
     def modify(sk):
         modify_base(sk)
@@ -146,6 +190,18 @@ def _plant(rng, setup: str, hidden: list[Hidden], joints: list[str], modify_base
             out += base.extra_torque(q, dq)
         for e in extras:
             out += e(q, dq)
+        t = state["k"] * dt
+        for eff, j, p in stateful:
+            if eff == "periodic_disturbance":
+                out[j] += p["A"] * np.sin(2 * np.pi * p["f"] * t + p["phi"])
+            else:  # Dahl: dF = σ₀ (1 − F sign(v)/F_c) dq, σ₀ = F_c/q_c, on the position step
+                dqj = q[j] - state["q"].get(j, q[j])
+                F = state["F"][j]
+                F = F + (p["F_c"] / p["q_c"]) * (1 - F * np.sign(dqj) / p["F_c"]) * dqj
+                state["F"][j] = float(np.clip(F, -p["F_c"], p["F_c"]))
+                state["q"][j] = float(q[j])
+                out[j] -= state["F"][j]
+        state["k"] += 1
         return out
 
     def actuator(tau):
@@ -188,7 +244,7 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
         if out_of_vocab:
             k = 1
         case.hidden = _draw(rng, setup, base, k, OUTSIDE if out_of_vocab else VOCABULARY)
-    plant = _plant(rng, setup, case.hidden, base.joints, modify)
+    plant = _plant(rng, setup, case.hidden, base.joints, modify, float(base.t[1] - base.t[0]))
     log = _clean(setup, duration, seed, plant) if case.hidden else base
     dt = float(log.t[1] - log.t[0])
     for h in case.hidden:
@@ -239,8 +295,8 @@ def _draw(rng, setup, base, k, pool) -> list[Hidden]:
             continue
         if any(_same_finger(h.where, where) for h in out if h.where != where):
             continue
-        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "torque_dead_band", "torque_sensor_gain",
-                   "position_dependent_torque", "time_delay"):
+        if eff in ("stribeck_friction", "cogging_torque", "torque_saturation", "actuator_dead_band", "torque_sensor_gain",
+                   "position_dependent_torque", "time_delay") + OUTSIDE:
             h = _size_extra(rng, setup, base, eff, where)
         else:
             h = _size(rng, setup, base, eff, where, rows)

@@ -237,25 +237,35 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     The *noise residual* is what is left once every candidate regressor that reaches the joint
     is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
     joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
-    one backfitting pass, each part on itself): an effect (named or not) repeats with the state,
-    noise does not. Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
+    one backfitting pass, **cross-fitted**: each part's bins learned on the other part): an effect
+    (named or not) repeats with the state, noise does not. Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
     assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
     sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
 
     sat = saturated_residual(cands, r, nf, sigma_white)
     fine = sat.copy()
-    for part in (slice(0, nf), slice(nf, None)):
-        for j in range(r.shape[1]):
-            x = sat[part, j]
-            d = rows.take(np.arange(len(rows.t))[part])
-            s = (d.dq[:, j] > 0).astype(int)
-            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
-                x = x - _bin_means(v, x, by)
-            sat[part, j] = x
-            if len(x) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
-                x = x - _bin_means(d.q[:, j], x, None, NOISE_FINE_BINS)
-            fine[part, j] = x
+    parts = (np.arange(nf), np.arange(nf, len(rows.t)))
+    ds = [rows.take(ix) for ix in parts]
+    for j in range(r.shape[1]):
+        # cross-fitted: the bin means of one part are learned on the other part, so that an effect
+        # (which repeats with the state) is removed and slowly coloured noise (which does not) is
+        # kept: learned in-sample, the bins would absorb much of a noise with few independent
+        # samples and bias its lag-1 correlation, hence the scale, low
+        xs = [sat[ix, j].copy() for ix in parts]
+        for var in ("q", "dq", "ddq", "tau"):
+            vs = [getattr(d, var)[:, j] for d in ds]
+            by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
+            preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
+            xs = [x - p for x, p in zip(xs, preds)]
+        for k, ix in enumerate(parts):
+            sat[ix, j] = xs[k]
+        fs = [x.copy() for x in xs]
+        if min(len(x) for x in xs) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
+            fs = [xs[0] - _bin_cross(ds[1].q[:, j], xs[1], ds[0].q[:, j], None, None, NOISE_FINE_BINS),
+                  xs[1] - _bin_cross(ds[0].q[:, j], xs[0], ds[1].q[:, j], None, None, NOISE_FINE_BINS)]
+        for k, ix in enumerate(parts):
+            fine[ix, j] = fs[k]
     rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = sigma_white / np.sqrt(1.0 - rho1)
@@ -265,6 +275,22 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
 
 NOISE_BINS = 12
 NOISE_FINE_BINS = 48
+
+
+def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: int = NOISE_BINS) -> np.ndarray:
+    """Piecewise-constant prediction of ``x`` on ``v_apply`` from quantile-bin means learned on
+    ``(v_learn, x_learn)`` (split by ``by``); 0 in bins with fewer than 5 learning rows."""
+    if np.std(v_learn) == 0 or len(v_learn) < 4 * n_bins or len(v_apply) == 0:
+        return np.zeros(len(v_apply))
+    edges = np.unique(np.quantile(v_learn, np.linspace(0, 1, n_bins + 1)))
+    nb = max(1, len(edges) - 1)
+    bl = np.clip(np.searchsorted(edges, v_learn, side="right") - 1, 0, nb - 1)
+    ba = np.clip(np.searchsorted(edges, v_apply, side="right") - 1, 0, nb - 1)
+    if by_learn is not None:
+        bl, ba, nb = bl + nb * by_learn, ba + nb * by_apply, 2 * nb
+    cnt = np.bincount(bl, None, nb)
+    mean = np.where(cnt >= 5, np.bincount(bl, x_learn, nb) / np.maximum(cnt, 1), 0.0)
+    return mean[ba]
 
 
 def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
@@ -317,7 +343,7 @@ def _project_out(A: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 #: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
 #: saturated model of :func:`effective_sizes`, where they would absorb (and colour) the noise.
-MEASURED_REGRESSORS = {"time_delay"}
+MEASURED_REGRESSORS = {"time_delay", "torque_saturation", "actuator_dead_band"}
 
 
 def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:
@@ -1053,7 +1079,9 @@ def _extended_summary(causes: list[Cause]) -> list[dict]:
            "armature": "rotor inertia body (hiro.model.set_armature)", "mass_error": "link mass and inertia scaled",
            "encoder_offset": "position sensor offset", "backlash": "position sensor backlash",
            "transmission_compliance": "position sensor compliance", "time_delay": "torque applied late",
-           "sensor_bias": "force sensor bias", "sensor_scale": "force sensor gain"}
+           "sensor_bias": "force sensor bias", "sensor_scale": "force sensor gain",
+           "torque_sensor_gain": "torque sensor gain", "torque_saturation": "actuator saturation of the command",
+           "actuator_dead_band": "actuator dead band of the command"}
     return [{"effect": c.effect, "where": c.where, "applied_as": how.get(c.effect, "extra joint torque term"),
              "params": c.params} for c in causes]
 

@@ -47,6 +47,8 @@ DEPENDS = {
     "sensor_bias": "nothing in the sensor frame", "sensor_scale": "the contact force",
     "cogging_torque": "the position, periodically",
     "torque_sensor_gain": "the whole torque the joint transmits",
+    "torque_saturation": "the size of the commanded torque (beyond a level)",
+    "actuator_dead_band": "the sign of the commanded torque (small commands)",
 }
 _PAIRS = {
     frozenset({"armature", "position_dependent_torque"}):
@@ -64,6 +66,11 @@ _PAIRS = {
         "move in both directions over the same range of q",
     frozenset({"coulomb_friction", "viscous_friction"}):
         "move at several constant speeds in both directions",
+    frozenset({"actuator_dead_band", "coulomb_friction"}):
+        "move the joint both ways while a load (gravity, a spring) keeps the command's sign: a dead "
+        "band follows the sign of the command, a friction the sign of the velocity",
+    frozenset({"torque_saturation", "torque_sensor_gain"}):
+        "command torques of clearly different sizes: a saturation only cuts the large ones, a gain scales all",
     frozenset({"position_dependent_torque", "torque_offset"}):
         "cover a wider range of q",
 }
