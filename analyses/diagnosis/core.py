@@ -237,35 +237,44 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     The *noise residual* is what is left once every candidate regressor that reaches the joint
     is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
     joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
-    one backfitting pass, **cross-fitted**: each part's bins learned on the other part): an effect
-    (named or not) repeats with the state, noise does not. Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
+    one backfitting pass, each part on itself): an effect (named or not) repeats with the state,
+    noise does not. ``noise_model.ne_cross``: the effective sample sizes of the same residual with
+    the bins **cross-fitted** (each part's bins learned on the other part: a slowly coloured noise,
+    which does not repeat, is kept whole), the chance level of the ``unexplained`` verdict's
+    held-out R². Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
     assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
     sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
 
     sat = saturated_residual(cands, r, nf, sigma_white)
+    cross = sat.copy()
     fine = sat.copy()
+    for part in (slice(0, nf), slice(nf, None)):
+        for j in range(r.shape[1]):
+            x = sat[part, j]
+            d = rows.take(np.arange(len(rows.t))[part])
+            s = (d.dq[:, j] > 0).astype(int)
+            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
+                x = x - _bin_means(v, x, by)
+            sat[part, j] = x
+            if len(x) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
+                x = x - _bin_means(d.q[:, j], x, None, NOISE_FINE_BINS)
+            fine[part, j] = x
     parts = (np.arange(nf), np.arange(nf, len(rows.t)))
     ds = [rows.take(ix) for ix in parts]
     for j in range(r.shape[1]):
         # cross-fitted: the bin means of one part are learned on the other part, so that an effect
         # (which repeats with the state) is removed and slowly coloured noise (which does not) is
-        # kept: learned in-sample, the bins would absorb much of a noise with few independent
-        # samples and bias its lag-1 correlation, hence the scale, low
-        xs = [sat[ix, j].copy() for ix in parts]
+        # kept; learned in-sample, the bins absorb much of a noise with few independent samples
+        xs = [cross[ix, j].copy() for ix in parts]
         for var in ("q", "dq", "ddq", "tau"):
             vs = [getattr(d, var)[:, j] for d in ds]
             by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
             preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
             xs = [x - p for x, p in zip(xs, preds)]
         for k, ix in enumerate(parts):
-            sat[ix, j] = xs[k]
-        fs = [x.copy() for x in xs]
-        if min(len(x) for x in xs) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
-            fs = [xs[0] - _bin_cross(ds[1].q[:, j], xs[1], ds[0].q[:, j], None, None, NOISE_FINE_BINS),
-                  xs[1] - _bin_cross(ds[0].q[:, j], xs[0], ds[1].q[:, j], None, None, NOISE_FINE_BINS)]
-        for k, ix in enumerate(parts):
-            fine[ix, j] = fs[k]
+            cross[ix, j] = xs[k]
+    noise_model.ne_cross = (effective_n_columns(cross[:nf]), effective_n_columns(cross[nf:]))
     rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = sigma_white / np.sqrt(1.0 - rho1)
@@ -372,6 +381,42 @@ def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> t
     # each part fitted on itself: this estimates the noise's correlation, it selects nothing
     sat = np.concatenate([saturated(slice(0, nf)), saturated(slice(nf, None))])
     return effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])
+
+
+#: Held-out RMS reduction the Fourier columns of a cogging candidate must add to a cubic in q, on
+#: each half of the joint's range of q (a periodic law acts over the whole range).
+PERIODIC_SUPPORT = 0.05
+POLY_DEGREE = 3
+
+
+def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
+    """Is the periodic structure of a ``cogging_torque`` candidate supported by the data?
+
+    A Fourier series of two or more periods over the range also fits a smooth residual (what the
+    model's length tolerance leaves on a gravity-loaded joint), and a short series fits a local
+    detent in part. On the joint's nominal residual, fitted on the fit rows: a cubic in q alone,
+    and the cubic plus the candidate's Fourier columns; on the held-out rows of **each half of the
+    range of q** (below / above the median q), the Fourier columns must lower the RMS by
+    :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a detent gains on one half only."""
+    j = int(cand.cols[0])
+    q = rows.q[:, j]
+    y = r[:, j]
+    qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
+    P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+    F = np.column_stack([P, cand.phi[:, 0, :]])
+    res = []
+    for A in (P, F):
+        th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
+        res.append(y[nf:] - A[nf:] @ th)
+    qh = q[nf:]
+    med = float(np.median(q[:nf]))
+    for m in (qh < med, qh >= med):
+        if m.sum() < 10:
+            return False
+        a, b = float(np.sqrt(np.mean(res[0][m] ** 2))), float(np.sqrt(np.mean(res[1][m] ** 2)))
+        if a <= 0 or 1 - b / a < PERIODIC_SUPPORT:
+            return False
+    return True
 
 
 def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
@@ -923,6 +968,11 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
             if len(c.cols) and not _twin(c, cands, twins):
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
+    n_before = len(cands)
+    cands = [c for c in cands if c.effect != "cogging_torque" or periodic_supported(c, rows, r, nf)]
+    if len(cands) < n_before:
+        progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
+                 f"supported beyond a cubic in q on held-out rows", progress_on)
     progress(f"{len(cands)} candidates; selecting", progress_on)
     left_out: list = []
     if data.passive:
@@ -950,7 +1000,17 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     progress("replaying the nominal and the extended model", progress_on)
     r_ext = extended.residual(rows)
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
-    unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne[1] if ne is not None else None)
+    ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
+    unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+    sigma_tol = np.zeros(n_dof)
+    if unexpl:  # the model's stated uncertainty on those joints, added to the noise scale
+        from hiro.analyses.diagnosis.tolerance import tolerance_scale
+
+        sigma_tol = tolerance_scale(extended, rows, [nominal.joints.index(u["where"]) for u in unexpl])
+        sigma_u = np.sqrt(sigma_u ** 2 + sigma_tol ** 2)
+        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+        for u in unexpl:
+            u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
     # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
     # (not on a passive log: there causes are chosen on the forward simulation, not on this residual)
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -960,7 +1020,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         causes = [c for c in causes if c not in drop]
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = extended.residual(rows)
-        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne[1] if ne is not None else None)
+        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]

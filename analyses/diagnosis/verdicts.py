@@ -136,7 +136,53 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
         out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS)
     s = (d.dq[:, j] > 0).astype(int)
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
+    out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
     return out
+
+
+#: Frequencies [Hz] searched for a residual periodic in time: from :data:`F_TIME_MIN` (below it
+#: live the excitation's motion and the slow drift of a coloured noise, which a split into blocks
+#: would let a sinusoid interpolate) to a quarter of the sampling rate, at most :data:`F_TIME_MAX`.
+F_TIME_MIN, F_TIME_MAX = 2.0, 50.0
+
+
+def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
+    """Held-out R² of a sinusoid in **time** ``a sin 2πft + b cos 2πft + c``: ``f`` is the best
+    frequency on the fit rows (grid of 1/(4 T) over :data:`F_TIME_MIN`-:data:`F_TIME_MAX`), the
+    coefficients fitted on the fit rows, the prediction scored on the held-out rows (a torque
+    disturbance periodic in time, unrelated to the motion, repeats there; noise does not).
+    Returns (R², 3)."""
+    if len(tf) < 20 or len(th) < 20:
+        return 0.0, 3
+    dt = float(np.median(np.diff(np.sort(np.concatenate([tf, th])))))
+    span = float(max(tf.max(), th.max()) - min(tf.min(), th.min()))
+    if dt <= 0 or span <= 0:
+        return 0.0, 3
+    f_hi = min(F_TIME_MAX, 0.25 / dt)
+    if f_hi <= F_TIME_MIN:
+        return 0.0, 3
+    freqs = np.arange(F_TIME_MIN, f_hi, 1.0 / (4.0 * span))[:4000]
+    y = rf - rf.mean()
+    S, C = np.sin(2 * np.pi * np.outer(freqs, tf)), np.cos(2 * np.pi * np.outer(freqs, tf))
+    S -= S.mean(axis=1, keepdims=True)
+    C -= C.mean(axis=1, keepdims=True)
+    a, b, c = np.sum(S * S, 1), np.sum(S * C, 1), np.sum(C * C, 1)
+    ys, yc = S @ y, C @ y
+    det = a * c - b * b
+    ok = det > 1e-12 * np.maximum(a * c, 1e-300)
+    xs = np.where(ok, (c * ys - b * yc) / np.where(ok, det, 1), 0.0)
+    xc = np.where(ok, (a * yc - b * ys) / np.where(ok, det, 1), 0.0)
+    gain = xs * ys + xc * yc
+    k = int(np.argmax(gain))
+    f = freqs[k]
+    pred_f = xs[k] * np.sin(2 * np.pi * f * tf) + xc[k] * np.cos(2 * np.pi * f * tf)
+    c0 = float(np.mean(rf - pred_f))
+    pred = xs[k] * np.sin(2 * np.pi * f * th) + xc[k] * np.cos(2 * np.pi * f * th) + c0
+    yh = rh - c0
+    den = float(np.sum(yh * yh))
+    if den <= 0:
+        return 0.0, 3
+    return 1.0 - float(np.sum((rh - pred) ** 2)) / den, 3
 
 
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
@@ -188,15 +234,17 @@ PARTIAL_REDUCTION = 0.5
 
 
 def partial_causes(causes, unexpl: list[dict], joints: list[str]) -> list:
-    """The named causes that act only on a joint reported ``unexplained`` and explain less than
-    :data:`PARTIAL_REDUCTION` of its held-out residual."""
+    """The named causes that act only on joints reported ``unexplained``: a cause must leave its
+    joint's residual unstructured (at the noise and the model's tolerance, or without structure
+    that repeats on held-out rows); one that leaves a structured residual above it fits a part of
+    something it does not describe, whatever share of it (:data:`PARTIAL_REDUCTION` is reported
+    beside: a cause that explains less than it is certainly not the cause)."""
     bad = {u["where"] for u in unexpl}
     out = []
     for c in causes:
         vis = [joints[i] for i in (c.visible if c.visible is not None else [])]
         on = set(vis) or {c.where}
-        red = c.evidence.get("heldout_reduction", 1.0)
-        if on <= bad and red is not None and red < PARTIAL_REDUCTION:
+        if on <= bad:
             out.append(c)
     return out
 
