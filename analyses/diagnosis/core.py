@@ -237,7 +237,8 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     The *noise residual* is what is left once every candidate regressor that reaches the joint
     is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
     joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
-    one backfitting pass, each part on itself): an effect (named or not) repeats with the state,
+    one backfitting pass, each part on itself) and the best sinusoid in time above 2 Hz
+    (:func:`hiro.analyses.diagnosis.verdicts.best_sinusoid`): an effect (named or not) repeats with the state,
     noise does not. ``noise_model.ne_cross``: the effective sample sizes of the same residual with
     the bins **cross-fitted** (each part's bins learned on the other part: a slowly coloured noise,
     which does not repeat, is kept whole), the chance level of the ``unexplained`` verdict's
@@ -245,6 +246,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
     sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
+    from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
     sat = saturated_residual(cands, r, nf, sigma_white)
     cross = sat.copy()
@@ -256,9 +258,12 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             s = (d.dq[:, j] > 0).astype(int)
             for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
                 x = x - _bin_means(v, x, by)
+            sine = best_sinusoid(d.t, x)  # a disturbance periodic in time is not noise either
+            if sine is not None:
+                x = x - sine(d.t)
             sat[part, j] = x
             if len(x) >= 10 * NOISE_FINE_BINS:  # a ripple of short period in q (cogging, cables)
-                x = x - _bin_means(d.q[:, j], x, None, NOISE_FINE_BINS)
+                x = x - _bin_means(d.q[:, j], x, None, NOISE_FINE_BINS, uniform=True)
             fine[part, j] = x
     parts = (np.arange(nf), np.arange(nf, len(rows.t)))
     ds = [rows.take(ix) for ix in parts]
@@ -272,6 +277,14 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
             preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
             xs = [x - p for x, p in zip(xs, preds)]
+        if min(len(x) for x in xs) >= 10 * NOISE_FINE_BINS:  # a local or short-period structure in q
+            qs = [d.q[:, j] for d in ds]
+            preds = [_bin_cross(qs[1], xs[1], qs[0], None, None, NOISE_FINE_BINS, True),
+                     _bin_cross(qs[0], xs[0], qs[1], None, None, NOISE_FINE_BINS, True)]
+            xs = [x - p for x, p in zip(xs, preds)]
+        sines = [best_sinusoid(d.t, x) for d, x in zip(ds, xs)]
+        xs = [xs[0] - (sines[1](ds[0].t) if sines[1] is not None else 0.0),
+              xs[1] - (sines[0](ds[1].t) if sines[0] is not None else 0.0)]
         for k, ix in enumerate(parts):
             cross[ix, j] = xs[k]
     noise_model.ne_cross = (effective_n_columns(cross[:nf]), effective_n_columns(cross[nf:]))
@@ -279,19 +292,23 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = sigma_white / np.sqrt(1.0 - rho1)
     noise_model.sigma_fine = sigma_white / np.sqrt(1.0 - np.minimum(rho1, rho1_fine))
-    return sigma, (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:])), rho1
+    ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
+    return sigma, ne, rho1
 
 
 NOISE_BINS = 12
 NOISE_FINE_BINS = 48
 
 
-def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: int = NOISE_BINS) -> np.ndarray:
-    """Piecewise-constant prediction of ``x`` on ``v_apply`` from quantile-bin means learned on
-    ``(v_learn, x_learn)`` (split by ``by``); 0 in bins with fewer than 5 learning rows."""
+def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: int = NOISE_BINS,
+               uniform: bool = False) -> np.ndarray:
+    """Piecewise-constant prediction of ``x`` on ``v_apply`` from bin means (quantile bins, or
+    equal-width ones) learned on ``(v_learn, x_learn)`` (split by ``by``); 0 in bins with fewer
+    than 5 learning rows."""
     if np.std(v_learn) == 0 or len(v_learn) < 4 * n_bins or len(v_apply) == 0:
         return np.zeros(len(v_apply))
-    edges = np.unique(np.quantile(v_learn, np.linspace(0, 1, n_bins + 1)))
+    edges = (np.linspace(float(v_learn.min()), float(v_learn.max()), n_bins + 1) if uniform
+             else np.unique(np.quantile(v_learn, np.linspace(0, 1, n_bins + 1))))
     nb = max(1, len(edges) - 1)
     bl = np.clip(np.searchsorted(edges, v_learn, side="right") - 1, 0, nb - 1)
     ba = np.clip(np.searchsorted(edges, v_apply, side="right") - 1, 0, nb - 1)
@@ -302,11 +319,12 @@ def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: 
     return mean[ba]
 
 
-def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
-    """In-sample piecewise-constant fit of ``x`` on quantile bins of ``v`` (split by ``by``)."""
+def _bin_means(v: np.ndarray, x: np.ndarray, by=None, n_bins: int = NOISE_BINS, uniform: bool = False) -> np.ndarray:
+    """In-sample piecewise-constant fit of ``x`` on quantile (or equal-width) bins of ``v`` (split by ``by``)."""
     if np.std(v) == 0 or len(v) < 4 * n_bins:
         return np.zeros_like(x)
-    edges = np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1)))
+    edges = (np.linspace(float(v.min()), float(v.max()), n_bins + 1) if uniform
+             else np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1))))
     b = np.clip(np.searchsorted(edges, v, side="right") - 1, 0, max(0, len(edges) - 2))
     nb = max(1, len(edges) - 1)
     if by is not None:
@@ -384,8 +402,9 @@ def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> t
 
 
 #: Held-out RMS reduction the Fourier columns of a cogging candidate must add to a cubic in q, on
-#: each half of the joint's range of q (a periodic law acts over the whole range).
+#: each of :data:`PERIODIC_BANDS` quantile bands of the joint's q (a periodic law acts over the whole range).
 PERIODIC_SUPPORT = 0.05
+PERIODIC_BANDS = 4
 POLY_DEGREE = 3
 
 
@@ -395,9 +414,10 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
     A Fourier series of two or more periods over the range also fits a smooth residual (what the
     model's length tolerance leaves on a gravity-loaded joint), and a short series fits a local
     detent in part. On the joint's nominal residual, fitted on the fit rows: a cubic in q alone,
-    and the cubic plus the candidate's Fourier columns; on the held-out rows of **each half of the
-    range of q** (below / above the median q), the Fourier columns must lower the RMS by
-    :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a detent gains on one half only."""
+    and the cubic plus the candidate's Fourier columns; on the held-out rows of **each quarter of
+    the range of q** (:data:`PERIODIC_BANDS` quantile bands of the fit rows' q), the Fourier columns
+    must lower the RMS by :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a local detent
+    gains in one band only; a cogging of two or more periods over the range gains in every band."""
     j = int(cand.cols[0])
     q = rows.q[:, j]
     y = r[:, j]
@@ -409,14 +429,33 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
         res.append(y[nf:] - A[nf:] @ th)
     qh = q[nf:]
-    med = float(np.median(q[:nf]))
-    for m in (qh < med, qh >= med):
+    edges = np.quantile(q[:nf], np.linspace(0, 1, PERIODIC_BANDS + 1))
+    band = np.clip(np.searchsorted(edges, qh, side="right") - 1, 0, PERIODIC_BANDS - 1)
+    for m in (band == b for b in range(PERIODIC_BANDS)):
         if m.sum() < 10:
             return False
         a, b = float(np.sqrt(np.mean(res[0][m] ** 2))), float(np.sqrt(np.mean(res[1][m] ** 2)))
         if a <= 0 or 1 - b / a < PERIODIC_SUPPORT:
             return False
     return True
+
+
+def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
+    """Is an actuator law (``torque_saturation``, ``actuator_dead_band``) supported beyond the
+    simpler laws it resembles? A dead band of a command that keeps its sign is a constant; one that
+    follows the direction of motion is a Coulomb friction. On the joint's nominal residual, fitted
+    on the fit rows: ``[1, s(q̇), q]`` (offset, Coulomb, spring) alone and with the candidate's
+    column; the column must lower the held-out RMS by :data:`PERIODIC_SUPPORT` (5 %)."""
+    from hiro.analyses.diagnosis.effects import smooth_sign
+
+    j = int(cand.cols[0])
+    y = r[:, j]
+    B = np.column_stack([np.ones(len(y)), smooth_sign(rows.dq[:, j]), rows.q[:, j] - rows.q[:nf, j].mean()])
+    res = []
+    for A in (B, np.column_stack([B, cand.phi[:, 0, :]])):
+        th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
+        res.append(float(np.sqrt(np.mean((y[nf:] - A[nf:] @ th) ** 2))))
+    return res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT
 
 
 def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
@@ -969,7 +1008,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
     n_before = len(cands)
-    cands = [c for c in cands if c.effect != "cogging_torque" or periodic_supported(c, rows, r, nf)]
+    cands = [c for c in cands if (c.effect != "cogging_torque" or periodic_supported(c, rows, r, nf))
+             and (c.effect not in ("torque_saturation", "actuator_dead_band") or actuator_supported(c, rows, r, nf))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
                  f"supported beyond a cubic in q on held-out rows", progress_on)

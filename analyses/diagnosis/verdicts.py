@@ -26,6 +26,9 @@ UNEXPLAINED_RATIO = 3.0
 #: :data:`R2_CHANCE` x bins / n_eff, what chance gives).
 UNEXPLAINED_R2 = 0.2
 R2_CHANCE = 4.0
+#: ... or, below UNEXPLAINED_RATIO, when the part that the structure predicts on held-out rows
+#: (``√R²`` x the residual's RMS) is at least this multiple of the noise.
+STRUCTURED_RATIO = 2.0
 N_BINS = 12
 #: Above this multiple of the noise the held-out residual is unexplained whatever its structure
 #: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnosis.core.noise_model`).
@@ -90,17 +93,21 @@ def separating_experiment(a: set[str], b: set[str]) -> str:
     return "a longer or richer excitation of the joints involved"
 
 
-def _bins(x: np.ndarray, n: int) -> np.ndarray:
+def _bins(x: np.ndarray, n: int, uniform: bool = False) -> np.ndarray:
+    """Bin edges: quantiles of ``x`` (equal counts) or, ``uniform``, equal widths over its range
+    (a local effect in q, a detent, falls in narrow bins wherever the joint passes it fast)."""
+    if uniform:
+        return np.linspace(float(np.min(x)), float(np.max(x)), n + 1)
     edges = np.unique(np.quantile(x, np.linspace(0, 1, n + 1)))
     return edges
 
 
-def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None) -> tuple[float, int]:
+def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False) -> tuple[float, int]:
     """Held-out R² of a piecewise-constant prediction of ``r`` from ``x`` (bin means on the fit
     rows); ``by`` (fit, held) splits the bins further (direction of motion). Returns (R², bins)."""
     if np.std(xf) == 0:
         return 0.0, 1
-    edges = _bins(xf, n_bins)
+    edges = _bins(xf, n_bins, uniform)
     if len(edges) < 3:
         return 0.0, 1
     bf = np.clip(np.searchsorted(edges, xf, side="right") - 1, 0, len(edges) - 2)
@@ -133,7 +140,7 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j])):
         out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
     if nf >= 10 * N_FINE_BINS:
-        out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS)
+        out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True)
     s = (d.dq[:, j] > 0).astype(int)
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
     out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
@@ -146,43 +153,54 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
 F_TIME_MIN, F_TIME_MAX = 2.0, 50.0
 
 
-def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
-    """Held-out R² of a sinusoid in **time** ``a sin 2πft + b cos 2πft + c``: ``f`` is the best
-    frequency on the fit rows (grid of 1/(4 T) over :data:`F_TIME_MIN`-:data:`F_TIME_MAX`), the
-    coefficients fitted on the fit rows, the prediction scored on the held-out rows (a torque
-    disturbance periodic in time, unrelated to the motion, repeats there; noise does not).
-    Returns (R², 3)."""
-    if len(tf) < 20 or len(th) < 20:
-        return 0.0, 3
-    dt = float(np.median(np.diff(np.sort(np.concatenate([tf, th])))))
-    span = float(max(tf.max(), th.max()) - min(tf.min(), th.min()))
+def best_sinusoid(t: np.ndarray, y: np.ndarray):
+    """The sinusoid in time ``a sin 2πft + b cos 2πft + c`` that best fits ``y(t)`` (least squares),
+    ``f`` on a grid of 1/(4 T) over :data:`F_TIME_MIN`-:data:`F_TIME_MAX` (at most a quarter of the
+    sampling rate); a callable ``t -> prediction``, or None when the data are too short."""
+    if len(t) < 20:
+        return None
+    dt = float(np.median(np.diff(np.sort(t))))
+    span = float(np.ptp(t))
     if dt <= 0 or span <= 0:
-        return 0.0, 3
+        return None
     f_hi = min(F_TIME_MAX, 0.25 / dt)
     if f_hi <= F_TIME_MIN:
-        return 0.0, 3
+        return None
     freqs = np.arange(F_TIME_MIN, f_hi, 1.0 / (4.0 * span))[:4000]
-    y = rf - rf.mean()
-    S, C = np.sin(2 * np.pi * np.outer(freqs, tf)), np.cos(2 * np.pi * np.outer(freqs, tf))
+    yc0 = y - y.mean()
+    S, C = np.sin(2 * np.pi * np.outer(freqs, t)), np.cos(2 * np.pi * np.outer(freqs, t))
     S -= S.mean(axis=1, keepdims=True)
     C -= C.mean(axis=1, keepdims=True)
     a, b, c = np.sum(S * S, 1), np.sum(S * C, 1), np.sum(C * C, 1)
-    ys, yc = S @ y, C @ y
+    ys, yc = S @ yc0, C @ yc0
     det = a * c - b * b
     ok = det > 1e-12 * np.maximum(a * c, 1e-300)
     xs = np.where(ok, (c * ys - b * yc) / np.where(ok, det, 1), 0.0)
     xc = np.where(ok, (a * yc - b * ys) / np.where(ok, det, 1), 0.0)
-    gain = xs * ys + xc * yc
-    k = int(np.argmax(gain))
-    f = freqs[k]
-    pred_f = xs[k] * np.sin(2 * np.pi * f * tf) + xc[k] * np.cos(2 * np.pi * f * tf)
-    c0 = float(np.mean(rf - pred_f))
-    pred = xs[k] * np.sin(2 * np.pi * f * th) + xc[k] * np.cos(2 * np.pi * f * th) + c0
-    yh = rh - c0
+    k = int(np.argmax(xs * ys + xc * yc))
+    f, A, B = float(freqs[k]), float(xs[k]), float(xc[k])
+    c0 = float(np.mean(y - A * np.sin(2 * np.pi * f * t) - B * np.cos(2 * np.pi * f * t)))
+
+    def predict(tt):
+        return A * np.sin(2 * np.pi * f * tt) + B * np.cos(2 * np.pi * f * tt) + c0
+    predict.frequency = f
+    return predict
+
+
+def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
+    """Held-out R² of a sinusoid in **time** (:func:`best_sinusoid` on the fit rows, scored on the
+    held-out rows: a torque disturbance periodic in time, unrelated to the motion, repeats there;
+    noise does not). Returns (R², 3)."""
+    if len(th) < 20:
+        return 0.0, 3
+    pred = best_sinusoid(tf, rf)
+    if pred is None:
+        return 0.0, 3
+    yh = rh - float(np.mean(rf))
     den = float(np.sum(yh * yh))
     if den <= 0:
         return 0.0, 3
-    return 1.0 - float(np.sum((rh - pred) ** 2)) / den, 3
+    return 1.0 - float(np.sum((rh - pred(th)) ** 2)) / den, 3
 
 
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
@@ -198,14 +216,17 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         size = float(np.sqrt(np.mean(rh ** 2)))
         ratio = size / float(sigma[j])
         ratio_fit = float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j])
-        if ratio < UNEXPLAINED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
+        if ratio < STRUCTURED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
             continue
         st = structure_r2(rows, r_ext, nf, j)
         n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
         best = max(st, key=lambda k: st[k][0])
         r2, nb = st[best]
         # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
-        structured = ratio >= UNEXPLAINED_RATIO and r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
+        # structured: the held-out R² is well above chance, and either the residual is
+        # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
+        structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
+                      and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
         if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
         corr = {}
