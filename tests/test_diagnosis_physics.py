@@ -198,18 +198,121 @@ def _first_draw(seed, effect, **kw):
     raise AssertionError(f"no {effect} drawn from seeds {seed}..{seed + 59}")
 
 
-def test_saturation_outside_the_vocabulary_is_unexplained_not_a_wrong_cause():
+def test_torque_saturation_is_named_with_its_limit():
+    """A torque saturation clip(u, ±L) re-simulated in the perturbed plant (outside the vocabulary
+    before, now in it): named at the servo with its limit, nothing else."""
+    seed = draw_seed(800020)
+    print(f"saturation seed {seed}")
+    s, case = _first_draw(seed, "torque_saturation", outside=False, n_effects=1)
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("torque_saturation", "servo")}, (s, d.names(), d.unexplained)
+    got = d.causes[0].params
+    assert got["limit"] == pytest.approx(case.hidden[0].params["limit"], rel=0.15), (s, got, case.hidden)
+    assert got["loss"] > 0.8, (s, got)  # a hard limit: (almost) nothing of the command beyond L acts
+    assert not d.unexplained, (s, d.unexplained)
+
+
+@pytest.mark.parametrize("effect", ["periodic_disturbance", "detent"])
+def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
+    """Effects no law of the vocabulary draws (a torque periodic in time, a detent narrower than the
+    cogging series): ``unexplained`` at the servo with the structure that shows them, no cause."""
     seed = draw_seed(800000)
     print(f"outside-vocabulary seed {seed}")
-    s, case = _first_draw(seed, "torque_saturation", outside=True)
+    s, case = _first_draw(seed, effect, outside=True)
     d = diagnose(case.log, keep_series=False)
     assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained, d.names())
     assert not d.causes, (s, d.names())
     u = d.unexplained[0]
-    # a saturation may clip on one part only: then the residual is large on the fit rows alone
-    assert max(u["ratio"], u.get("ratio_fit_rows", 0.0)) > 2, (s, u)
     assert set(u) >= {"heldout_rms", "noise", "structure", "correlation", "main_frequency_hz"}
+    if effect == "periodic_disturbance":
+        assert u["strongest"] == "t (periodic)", (s, u)
+        assert u["main_frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.6), (s, u)
+    else:
+        assert u["structure"]["q (fine bins)"] > 0.3, (s, u)
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
+
+
+def test_actuator_corrections_are_the_actuators_laws():
+    """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) and the dead band
+    sign(u) max(|u| − δ, 0) (the adversarial plant's own maps); θ = 0.5 loses half of it."""
+    from hiro.analyses.diagnosis.corrections import Corrections
+
+    u = np.random.default_rng(4).normal(0, 1, (500, 2))
+    c = Corrections(["a", "b"])
+    c.tau_limit[0], c.tau_limit_loss[0] = 0.8, 1.0
+    c.tau_dead_band[1], c.tau_dead_loss[1] = 0.3, 1.0
+    out = c.actuator(u)
+    assert np.allclose(out[:, 0], np.clip(u[:, 0], -0.8, 0.8))
+    assert np.allclose(out[:, 1], np.sign(u[:, 1]) * np.maximum(np.abs(u[:, 1]) - 0.3, 0))
+    c.tau_limit_loss[0] = 0.5
+    big = np.abs(u[:, 0]) > 0.8
+    assert np.allclose(c.actuator(u)[big, 0], np.sign(u[big, 0]) * (0.8 + 0.5 * (np.abs(u[big, 0]) - 0.8)))
+    assert np.array_equal(Corrections(["a", "b"]).actuator(u), u)  # none: the command itself
+
+
+def test_cogging_needs_periodic_structure_over_the_whole_range():
+    """A Fourier series of 2+ periods over the range also fits a smooth residual (a model's length
+    tolerance on a gravity-loaded joint) and, in part, a local detent: such candidates are dropped;
+    a real ripple of three periods is kept."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.core import periodic_supported
+    from hiro.analyses.diagnosis.effects.cogging import fourier_columns
+
+    rng = np.random.default_rng(6)
+    n, nf = 2000, 1000
+    t = np.arange(n) * 1e-3
+    q = 0.6 * np.sin(2 * np.pi * 0.7 * t) + 0.3 * np.sin(2 * np.pi * 1.3 * t + 1)
+    rows = SimpleNamespace(q=q[:, None])
+    period = np.ptp(q) / 3.0
+    cand = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q, period, 1), -1)[:, None, :], 3)
+    noise = 0.01 * rng.normal(size=n)
+    ripple = 0.05 * np.sin(2 * np.pi * q / period + 0.4) + noise
+    smooth = 0.05 * (q + 0.8 * q ** 2 - 0.6 * q ** 3) + noise
+    x = (q - 0.35) / 0.02
+    detent = 0.2 * x * np.exp(0.5 * (1 - x * x)) + noise
+    assert periodic_supported(cand, rows, ripple[:, None], nf)
+    assert not periodic_supported(cand, rows, smooth[:, None], nf)
+    assert not periodic_supported(cand, rows, detent[:, None], nf)
+
+
+def test_periodic_in_time_structure_is_found_and_noise_is_not():
+    """A 7.3 Hz torque in coloured noise, fitted on alternating blocks and scored on the others:
+    held-out R² high; the coloured noise alone: no structure."""
+    from hiro.analyses.diagnosis.verdicts import periodic_in_time_r2
+
+    rng = np.random.default_rng(8)
+    t = np.arange(4000) * 1e-3
+    e = lfilter([1.0], [1.0, -np.exp(-1e-3 / 0.1)], rng.normal(size=len(t)))
+    e = 0.01 * e / np.sqrt(np.mean(e * e))
+    fit = (np.floor(t / 0.5) % 2) == 0
+    y = 0.03 * np.sin(2 * np.pi * 7.3 * t + 0.5) + e
+    r2, _ = periodic_in_time_r2(t[fit], y[fit], t[~fit], y[~fit])
+    assert r2 > 0.7, r2
+    r2n, _ = periodic_in_time_r2(t[fit], e[fit], t[~fit], e[~fit])
+    assert r2n < 0.1, r2n
+
+
+def test_model_tolerance_is_the_residual_of_a_plant_at_the_tolerance(contexts):
+    """σ_tol of the one-link pendulum (inertia tolerance only) is the RMS torque change of a plant
+    whose link is heavier by exactly that tolerance, and it scales linearly with the tolerance."""
+    from hiro.analyses.diagnosis.effects import scale_body
+    from hiro.analyses.diagnosis.replay import Replay
+    from hiro.analyses.diagnosis.tolerance import stated_tolerances, tolerance_scale
+
+    setup, rp, rows, ctx = contexts["pendulum"]
+    eps = 0.01
+    s1 = tolerance_scale(rp, rows, tolerances=(eps, 0.0))
+    s2 = tolerance_scale(rp, rows, tolerances=(2 * eps, 0.0))
+    assert s2[0] == pytest.approx(2 * s1[0], rel=1e-6)
+    plant = Replay(setup, rp.sensors)
+    for i in range(plant.skel.getNumBodyNodes()):
+        b = plant.skel.getBodyNode(i)
+        if b.getMass() > 1e-5:
+            scale_body(b, 1 + eps)
+    dtau = plant.residual(rows) - rp.residual(rows)
+    assert s1[0] == pytest.approx(float(np.sqrt(np.mean(dtau ** 2))), rel=0.05)
+    assert tolerance_scale(rp, rows)[0] > 0 and all(x > 0 for x in stated_tolerances())
 
 
 def test_cogging_torque_is_named_with_its_period():
@@ -268,9 +371,9 @@ def test_bam_kp400_names_armature_and_says_what_is_ambiguous():
 
 def test_adversarial_clean_logs_give_no_cause():
     """A plant perturbed within the stated tolerances, coloured and quantised noise: no cause named;
-    on the pendulum no unexplained residual either. (On HIRO the arm's gravity-loaded joints show
-    the plant's length tolerance as an unexplained residual just above 3x noise in about 1 of 4
-    clean logs, measured and stated in the README; that is not asserted away here.)"""
+    on the pendulum no unexplained residual either. (On HIRO a clean log may still show an
+    unexplained residual of a few times the noise, measured and stated in the README; it must stay
+    small.)"""
     from hiro.analyses.diagnosis.adversarial import draw_adversarial
 
     seed = draw_seed(700000)

@@ -2,12 +2,18 @@
 
 * **causes**: the effects named (:mod:`hiro.analyses.diagnosis.core`).
 * **unexplained** (:func:`unexplained`): after the named causes, the held-out residual of a joint
-  is still well above its noise *and* has structure: a piecewise-constant function of one state
-  variable (``q``, ``q̇``, ``q̈``, ``τ``, or ``q`` per direction of motion), learned on the fit
-  rows, predicts a significant part of the held-out residual. Coloured noise of the same size has
-  no such structure (it does not repeat with the state), an effect outside the vocabulary has. The
-  entry says where, how large (RMS, ratio to the noise), against which variable the structure is
-  (held-out R² per variable) and the main frequency.
+  is still well above its noise plus the model's stated uncertainty (the caller passes
+  ``√(σ² + σ_tol²)``, :mod:`hiro.analyses.diagnosis.tolerance`) *and* has structure: a
+  piecewise-constant function of one state variable (``q``, ``q̇``, ``q̈``, ``τ``, ``q`` per
+  direction of motion, ``q`` in narrow equal-width bins), or a sinusoid in time
+  (:func:`periodic_in_time_r2`), learned on the fit rows, predicts a significant part of the
+  held-out residual (R² above :data:`UNEXPLAINED_R2` and above chance for the effective sample size;
+  the residual :data:`UNEXPLAINED_RATIO` x the scale, or its predicted part :data:`STRUCTURED_RATIO`
+  x). Coloured noise of the same size has no such structure (it does not repeat with the state or
+  in time), an effect outside the vocabulary has. The entry says where, how large (RMS, ratio to
+  the noise), against which variable the structure is (held-out R² per variable) and the main
+  frequency. A named cause that acts only on such a joint is moved into the entry
+  (:func:`partial_causes`, ``partly_fitted_by``).
 * **ambiguous** (:func:`ambiguous_swaps`, and the output-error sets of
   :mod:`hiro.analyses.diagnosis.output_error`): a different explanation fits the data as well (fit BIC within
   :data:`AMBIGUOUS_BIC`, held-out RMS within :data:`AMBIGUOUS_HELDOUT`); both are listed with their
