@@ -201,7 +201,7 @@ def _first_draw(seed, effect, **kw):
 def test_torque_saturation_is_named_with_its_limit():
     """A torque saturation clip(u, ±L) re-simulated in the perturbed plant (outside the vocabulary
     before, now in it): named at the servo with its limit, nothing else."""
-    seed = draw_seed(800020)
+    seed = draw_seed(800095)
     print(f"saturation seed {seed}")
     s, case = _first_draw(seed, "torque_saturation", outside=False, n_effects=1)
     d = diagnose(case.log, keep_series=False)
@@ -232,22 +232,28 @@ def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
 
 
-def test_actuator_corrections_are_the_actuators_laws():
-    """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) and the dead band
-    sign(u) max(|u| − δ, 0) (the adversarial plant's own maps); θ = 0.5 loses half of it."""
+def test_saturation_correction_is_the_actuators_law():
+    """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own
+    map); θ = 0.5 loses half of the command beyond L; none: the command itself."""
     from hiro.analyses.diagnosis.corrections import Corrections
 
     u = np.random.default_rng(4).normal(0, 1, (500, 2))
     c = Corrections(["a", "b"])
     c.tau_limit[0], c.tau_limit_loss[0] = 0.8, 1.0
-    c.tau_dead_band[1], c.tau_dead_loss[1] = 0.3, 1.0
     out = c.actuator(u)
-    assert np.allclose(out[:, 0], np.clip(u[:, 0], -0.8, 0.8))
-    assert np.allclose(out[:, 1], np.sign(u[:, 1]) * np.maximum(np.abs(u[:, 1]) - 0.3, 0))
+    assert np.allclose(out[:, 0], np.clip(u[:, 0], -0.8, 0.8)) and np.array_equal(out[:, 1], u[:, 1])
     c.tau_limit_loss[0] = 0.5
     big = np.abs(u[:, 0]) > 0.8
     assert np.allclose(c.actuator(u)[big, 0], np.sign(u[big, 0]) * (0.8 + 0.5 * (np.abs(u[big, 0]) - 0.8)))
-    assert np.array_equal(Corrections(["a", "b"]).actuator(u), u)  # none: the command itself
+    assert np.array_equal(Corrections(["a", "b"]).actuator(u), u)
+
+
+def test_saturation_does_not_fit_the_slow_sweeps_friction():
+    """On the slow sweep the measured command flips exactly where the sharp Coulomb friction does:
+    a law of the command (a saturation; a dead band, which was dropped for this) must not take
+    the friction's place (it has to beat offset, Coulomb, viscous, spring and gain)."""
+    d = diagnose(_sweep_log(draw_seed(600000)), keep_series=False)
+    assert "torque_saturation" not in {c.effect for c in d.causes}, d.names()
 
 
 def test_cogging_needs_periodic_structure_over_the_whole_range():

@@ -12,9 +12,9 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
 * **effects are re-simulated in that plant** (DART: joint friction, damping, rotor inertia, link
   inertia, unlogged joint torques ``τ(q, q̇)``, an actuator map for a saturation or a dead band),
   drawn from the whole vocabulary (a cogging / cable torque ``A sin(2π q/P + φ)``, a torque-sensor
-  gain, a torque saturation ``clip(u, ±L)`` and an actuator dead band ``sign(u) max(|u| − δ, 0)``
-  among them), either sign where physics allows both (springs, offsets, delays and leads), or
-  **outside the vocabulary** with probability :data:`P_OUTSIDE`; two effects may share a joint;
+  gain and a torque saturation ``clip(u, ±L)`` among them), either sign where physics allows both
+  (springs, offsets, delays and leads), or **outside the vocabulary** with probability
+  :data:`P_OUTSIDE`; two effects may share a joint;
 * **outside the vocabulary** (:data:`OUTSIDE`, chosen from device physics before any result was
   looked at; no law of the vocabulary can draw them, so they must come back ``unexplained``, not
   as a wrong cause):
@@ -29,6 +29,10 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
   - ``detent``: a local detent at one position ``q_d`` (a magnetic latch, a gear tooth defect),
     ``τ = −A (x/w) exp((1 − (x/w)²)/2)``, ``x = q − q_d``, of width ``w`` = 1/60 of the range,
     narrower than the cogging series can draw (its shortest half period is 1/20 of the range);
+  - ``actuator_dead_band``: the actuator gives ``sign(u) max(|u| − δ, 0)`` of the command ``u``,
+    ``δ`` at most the median ``|u|`` (outside the generator's vocabulary from the start; a law of the
+    logged command for it was tried and fits the measured torque to itself, see
+    :mod:`hiro.analyses.diagnosis.effects.actuator`);
 
 * **noise is coloured and quantised**: torque noise is white noise low-passed by a first-order
   filter of time constant ``U(50, 200) ms`` and rescaled to the same RMS as
@@ -59,8 +63,8 @@ ENCODER_BITS = {"pendulum": 12, "hiro3": 16, "hiro3+knife": 16}
 TAU_C = (0.05, 0.2)
 VOCABULARY = ("coulomb_friction", "viscous_friction", "armature", "mass_error", "torque_offset",
               "position_dependent_torque", "encoder_offset", "time_delay", "stribeck_friction", "cogging_torque",
-              "torque_sensor_gain", "torque_saturation", "actuator_dead_band")
-OUTSIDE = ("periodic_disturbance", "hysteresis_friction", "detent")
+              "torque_sensor_gain", "torque_saturation")
+OUTSIDE = ("periodic_disturbance", "hysteresis_friction", "detent", "actuator_dead_band")
 SETUPS = ("hiro3", "hiro3+knife", "pendulum")
 
 

@@ -370,7 +370,7 @@ def _project_out(A: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 #: Candidates whose regressor is built from a measured signal (τ̇_meas, τ_meas): left out of the
 #: saturated model of :func:`effective_sizes`, where they would absorb (and colour) the noise.
-MEASURED_REGRESSORS = {"time_delay", "torque_saturation", "actuator_dead_band"}
+MEASURED_REGRESSORS = {"time_delay", "torque_saturation"}
 
 
 def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> tuple[np.ndarray, np.ndarray]:
@@ -440,17 +440,21 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
     return True
 
 
-def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
-    """Is an actuator law (``torque_saturation``, ``actuator_dead_band``) supported beyond the
-    simpler laws it resembles? A dead band of a command that keeps its sign is a constant; one that
-    follows the direction of motion is a Coulomb friction. On the joint's nominal residual, fitted
-    on the fit rows: ``[1, s(q̇), q]`` (offset, Coulomb, spring) alone and with the candidate's
-    column; the column must lower the held-out RMS by :data:`PERIODIC_SUPPORT` (5 %)."""
+def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np.ndarray) -> bool:
+    """Is a ``torque_saturation`` (a law of the logged command) supported beyond the simpler laws
+    it resembles? Cut at a low level it is a gain; on a command that follows the direction of
+    motion it mimics a friction (whose sharp sign the measured command follows better than the
+    smooth law ``s(q̇)``). On the joint's nominal residual, fitted on the fit rows:
+    ``[1, s(q̇), sign(q̇), q̇, q, τ_ID]`` (offset, smooth and sharp Coulomb, viscous, spring, a
+    gain of the model's torque) alone and with the candidate's column; the column must lower the
+    held-out RMS by :data:`PERIODIC_SUPPORT` (5 %)."""
     from hiro.analyses.diagnosis.effects import smooth_sign
 
     j = int(cand.cols[0])
     y = r[:, j]
-    B = np.column_stack([np.ones(len(y)), smooth_sign(rows.dq[:, j]), rows.q[:, j] - rows.q[:nf, j].mean()])
+    dq = rows.dq[:, j]
+    B = np.column_stack([np.ones(len(y)), smooth_sign(dq), np.sign(dq), dq, rows.q[:, j] - rows.q[:nf, j].mean(),
+                         tau_id[:, j]])
     res = []
     for A in (B, np.column_stack([B, cand.phi[:, 0, :]])):
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
@@ -1009,7 +1013,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                 cands.append(c)
     n_before = len(cands)
     cands = [c for c in cands if (c.effect != "cogging_torque" or periodic_supported(c, rows, r, nf))
-             and (c.effect not in ("torque_saturation", "actuator_dead_band") or actuator_supported(c, rows, r, nf))]
+             and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
                  f"supported beyond a cubic in q on held-out rows", progress_on)
@@ -1180,8 +1184,7 @@ def _extended_summary(causes: list[Cause]) -> list[dict]:
            "encoder_offset": "position sensor offset", "backlash": "position sensor backlash",
            "transmission_compliance": "position sensor compliance", "time_delay": "torque applied late",
            "sensor_bias": "force sensor bias", "sensor_scale": "force sensor gain",
-           "torque_sensor_gain": "torque sensor gain", "torque_saturation": "actuator saturation of the command",
-           "actuator_dead_band": "actuator dead band of the command"}
+           "torque_sensor_gain": "torque sensor gain", "torque_saturation": "actuator saturation of the command"}
     return [{"effect": c.effect, "where": c.where, "applied_as": how.get(c.effect, "extra joint torque term"),
              "params": c.params} for c in causes]
 

@@ -17,8 +17,6 @@ Fields (``n`` = number of model DOFs, in the skeleton's DOF order ``joints``):
 ``tau_gain``           (n,) torque-sensor gains: ``τ_meas = g τ_true`` (1: none)
 ``tau_limit``,         (n,) actuator saturation level [N·m] (inf: none) and the fraction θ of
 ``tau_limit_loss``     the command beyond it that is lost (1: a hard limit)
-``tau_dead_band``,     (n,) actuator dead band half-width [N·m] (0: none) and the fraction θ of
-``tau_dead_loss``      the command inside it that is lost (1: none passes)
 ``f_bias``, ``f_scale``  sensor -> bias [N] (3,), gain: ``F_meas = bias + scale F_true``
 ``extra_terms``        callables ``(Data) -> (m, n)``: extra joint torque the model needs [N·m]
 ``load_terms``         ``(joint index, μ)``: friction ``μ |τ_model| s(q̇)`` on the model's own load
@@ -47,8 +45,6 @@ class Corrections:
     tau_gain: np.ndarray | None = None
     tau_limit: np.ndarray | None = None
     tau_limit_loss: np.ndarray | None = None
-    tau_dead_band: np.ndarray | None = None
-    tau_dead_loss: np.ndarray | None = None
     f_bias: dict = field(default_factory=dict)
     f_scale: dict = field(default_factory=dict)
     extra_terms: list = field(default_factory=list)
@@ -62,24 +58,20 @@ class Corrections:
         self.tau_gain = np.ones(n) if self.tau_gain is None else self.tau_gain
         self.tau_limit = np.full(n, np.inf) if self.tau_limit is None else self.tau_limit
         self.tau_limit_loss = np.zeros(n) if self.tau_limit_loss is None else self.tau_limit_loss
-        self.tau_dead_band = np.zeros(n) if self.tau_dead_band is None else self.tau_dead_band
-        self.tau_dead_loss = np.zeros(n) if self.tau_dead_loss is None else self.tau_dead_loss
         for s in self.sensors:
             self.f_bias.setdefault(s, np.zeros(3))
             self.f_scale.setdefault(s, 1.0)
 
     def actuator(self, u: np.ndarray) -> np.ndarray:
         """The torque the actuators deliver for the command ``u`` (m, n) or (n,) [N·m]
-        (:mod:`hiro.analyses.diagnosis.effects.actuator`): ``u`` itself without a saturation or
-        dead band."""
-        if not (np.isfinite(self.tau_limit).any() or self.tau_dead_band.any()):
+        (:mod:`hiro.analyses.diagnosis.effects.actuator`): ``u`` itself without a saturation."""
+        finite = np.isfinite(self.tau_limit)
+        if not finite.any():
             return u
-        from hiro.analyses.diagnosis.effects.actuator import dead_band_part, saturation_excess
+        from hiro.analyses.diagnosis.effects.actuator import saturation_excess
 
-        lim = np.where(np.isfinite(self.tau_limit), self.tau_limit, 0.0)
-        sat = np.where(np.isfinite(self.tau_limit), self.tau_limit_loss, 0.0)
-        return (u - sat * saturation_excess(u, lim) * np.isfinite(self.tau_limit)
-                - self.tau_dead_loss * dead_band_part(u, self.tau_dead_band))
+        lim = np.where(finite, self.tau_limit, 0.0)
+        return u - np.where(finite, self.tau_limit_loss, 0.0) * saturation_excess(u, lim) * finite
 
     def index(self, joint: str) -> int:
         return self.joints.index(joint)

@@ -454,7 +454,7 @@ class Replay:
     def true_tau(self, data: Data, t: np.ndarray, tau: np.ndarray, dtau: np.ndarray) -> np.ndarray:
         """τ acting at ``t``: the logged torque delayed by ``tau_delay`` (first order), divided by
         the torque sensor's gain ``tau_gain`` (``τ_meas = g τ_true``), through the actuator's
-        saturation / dead band (``Corrections.actuator``)."""
+        saturation (``Corrections.actuator``)."""
         return self.corr.actuator((tau - self.tau_delay * dtau) / self.tau_gain)
 
     # -- inverse dynamics --------------------------------------------------------------------

@@ -12,8 +12,8 @@
   x). Coloured noise of the same size has no such structure (it does not repeat with the state or
   in time), an effect outside the vocabulary has. The entry says where, how large (RMS, ratio to
   the noise), against which variable the structure is (held-out R² per variable) and the main
-  frequency. A named cause that acts only on such a joint is moved into the entry
-  (:func:`partial_causes`, ``partly_fitted_by``).
+  frequency. A named cause that acts only on such a joint and explains less than
+  :data:`PARTIAL_REDUCTION` of it is moved into the entry (:func:`partial_causes`, ``partly_fitted_by``).
 * **ambiguous** (:func:`ambiguous_swaps`, and the output-error sets of
   :mod:`hiro.analyses.diagnosis.output_error`): a different explanation fits the data as well (fit BIC within
   :data:`AMBIGUOUS_BIC`, held-out RMS within :data:`AMBIGUOUS_HELDOUT`); both are listed with their
@@ -57,7 +57,6 @@ DEPENDS = {
     "cogging_torque": "the position, periodically",
     "torque_sensor_gain": "the whole torque the joint transmits",
     "torque_saturation": "the size of the commanded torque (beyond a level)",
-    "actuator_dead_band": "the sign of the commanded torque (small commands)",
 }
 _PAIRS = {
     frozenset({"armature", "position_dependent_torque"}):
@@ -75,9 +74,6 @@ _PAIRS = {
         "move in both directions over the same range of q",
     frozenset({"coulomb_friction", "viscous_friction"}):
         "move at several constant speeds in both directions",
-    frozenset({"actuator_dead_band", "coulomb_friction"}):
-        "move the joint both ways while a load (gravity, a spring) keeps the command's sign: a dead "
-        "band follows the sign of the command, a friction the sign of the velocity",
     frozenset({"torque_saturation", "torque_sensor_gain"}):
         "command torques of clearly different sizes: a saturation only cuts the large ones, a gain scales all",
     frozenset({"position_dependent_torque", "torque_offset"}):
@@ -256,22 +252,24 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
 
 
 #: A cause on a joint left ``unexplained`` that cuts that joint's held-out residual by less than
-#: this is moved into the unexplained entry (it fits a part of something it does not describe).
-PARTIAL_REDUCTION = 0.5
+#: this is moved into the unexplained entry (it fits a part of something it does not describe);
+#: one that removes most of it (a Coulomb friction whose sharp sign the smooth law rounds off)
+#: stays named beside the unexplained rest.
+PARTIAL_REDUCTION = 0.8
 
 
 def partial_causes(causes, unexpl: list[dict], joints: list[str]) -> list:
-    """The named causes that act only on joints reported ``unexplained``: a cause must leave its
-    joint's residual unstructured (at the noise and the model's tolerance, or without structure
-    that repeats on held-out rows); one that leaves a structured residual above it fits a part of
-    something it does not describe, whatever share of it (:data:`PARTIAL_REDUCTION` is reported
-    beside: a cause that explains less than it is certainly not the cause)."""
+    """The named causes that act only on joints reported ``unexplained`` and explain less than
+    :data:`PARTIAL_REDUCTION` of their held-out residual: a cause must leave its joint's residual
+    unstructured (at the noise and the model's tolerance) or remove most of it; one that leaves a
+    structured residual it explains only in part fits something it does not describe."""
     bad = {u["where"] for u in unexpl}
     out = []
     for c in causes:
         vis = [joints[i] for i in (c.visible if c.visible is not None else [])]
         on = set(vis) or {c.where}
-        if on <= bad:
+        red = c.evidence.get("heldout_reduction", 1.0)
+        if on <= bad and red is not None and red < PARTIAL_REDUCTION:
             out.append(c)
     return out
 

@@ -25,11 +25,11 @@ from hiro.analyses.diagnosis.effects.backlash import Backlash
 from hiro.analyses.diagnosis.effects.compliance import Compliance
 from hiro.analyses.diagnosis.effects.cogging import Cogging
 from hiro.analyses.diagnosis.effects.torque_gain import TorqueGain
-from hiro.analyses.diagnosis.effects.actuator import DeadBand, TorqueSaturation
+from hiro.analyses.diagnosis.effects.actuator import TorqueSaturation
 
 #: The library, in order of preference when two explanations score the same (simplest first).
 LIBRARY: list[EffectType] = [
     Offset(), Viscous(), Coulomb(), Armature(), MassError(), EncoderOffset(), TimeDelay(), SensorBias(), SensorScale(), Spring(), Stribeck(), Asymmetry(), PositionFriction(), LoadFriction(), Backlash(), Compliance(), Cogging(), TorqueGain(),
-    TorqueSaturation(), DeadBand(),
+    TorqueSaturation(),
 ]
 BY_NAME = {e.name: e for e in LIBRARY}

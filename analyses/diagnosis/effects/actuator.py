@@ -1,35 +1,35 @@
-"""The actuator effects ``torque_saturation`` and ``actuator_dead_band``: the actuator does not
-deliver the torque it is commanded (the logged torque is the command), see
-:mod:`hiro.analyses.diagnosis.effects` for the table of laws, ranges and how each is put into the model.
+"""The ``torque_saturation`` effect: the actuator does not deliver the torque it is commanded
+beyond a level (the logged torque is the command), see :mod:`hiro.analyses.diagnosis.effects`
+for the table of laws, ranges and how each is put into the model.
 
-Both act on the **logged command** ``u = τ_log`` [N·m] of the joint, never on the model's torque:
-they are laws of the actuator's input (like the ``time_delay``), and the command is what the
-controller sent, whatever the dynamics did with it. The acting torque is
+It acts on the **logged command** ``u = τ_log`` [N·m] of the joint, never on the model's torque:
+a law of the actuator's input (like the ``time_delay``); the command is what the controller
+sent, whatever the dynamics did with it. The acting torque is
 
-.. math::
-    τ_{act} = u − θ_s \\, \\mathrm{sign}(u) \\max(|u| − L, 0)          (saturation above L)
-    τ_{act} = u − θ_d \\, \\mathrm{sign}(u) \\min(|u|, δ)              (dead band of half-width δ)
+.. math::  τ_{act} = u − θ \\, \\mathrm{sign}(u) \\max(|u| − L, 0)
 
-so that the inverse-dynamics residual ``r = τ_log − τ_ID`` gains exactly ``θ φ(u)`` with the
-regressor ``φ_L = sign(u) max(|u| − L, 0)`` or ``φ_δ = sign(u) min(|u|, δ)`` (linear in θ: the
-first-order regressor *is* the exact law). ``θ = 1`` is a hard limit (no torque beyond ``L``; none
-inside ``±δ``); ``θ < 1`` a soft one (a motor whose torque constant drops above a current, by
-magnetic saturation; a gear that passes part of a small torque). ``L`` and ``δ`` are grid
-hyper-parameters (quantiles of ``|u|``): ``L`` such that :data:`SAT_FRACTIONS` of the rows are
-beyond it, ``δ`` such that :data:`DEAD_FRACTIONS` are inside (an actuator whose dead band holds
-more than half of its commands could not be controlled). Ranges: ``θ`` ∈ :data:`LOSS_RANGE`.
+so that the inverse-dynamics residual ``r = τ_log − τ_ID`` gains exactly ``θ φ_L(u)``,
+``φ_L = sign(u) max(|u| − L, 0)`` (linear in θ: the first-order regressor *is* the exact law).
+``θ = 1`` is a hard limit; ``θ < 1`` a soft knee (a motor whose torque constant drops above a
+current, by magnetic saturation). ``L`` is a grid hyper-parameter: the level beyond which
+:data:`SAT_FRACTIONS` of the rows' commands lie (1-50 %; cut at a low level a saturation
+resembles a gain, :mod:`~hiro.analyses.diagnosis.effects.torque_gain`, which the support test
+checks). Range: ``θ`` ∈ :data:`LOSS_RANGE`.
 
-*Telling a dead band from Coulomb friction*: a dead band follows the sign of the **command**, a
-friction the sign of the **velocity**; they differ wherever gravity or a spring loads the joint
-(the command keeps its sign while the joint moves both ways). Where they coincide the two are
-reported ``ambiguous`` with the experiment that separates them (hold the joint against a load in
-both directions of motion).
+*Why there is no actuator dead band in the vocabulary* (measured, issue 9): a dead band
+``sign(u) min(|u|, δ)`` of the logged command equals the command itself on the rows inside the band,
+and with a saturation at the same level it sums to ``u``: it fits the measured torque to itself
+(on the slow sweep it took the place of the Coulomb friction because the measured command flips
+exactly where the true friction does, which the smooth ``s(q̇)`` rounds off). A dead band of the
+model's torque would not self-fit, but it is not what the actuator sees; the dead band stays
+outside the vocabulary and must come back ``unexplained`` (:mod:`hiro.analyses.diagnosis.adversarial`).
 
-The regressors are made of the logged command, so they are left out of the saturated noise model
-(:data:`hiro.analyses.diagnosis.core.MEASURED_REGRESSORS`). On the rows beyond ``L`` the command's
-own noise is in ``φ_L``; a candidate must still reach :data:`hiro.analyses.diagnosis.core.MIN_SNR`
-times the noise with its whole contribution and improve the held-out rows, which noise alone
-does not.
+The regressor is made of the logged command, so it is left out of the saturated noise model
+(:data:`hiro.analyses.diagnosis.core.MEASURED_REGRESSORS`); beyond ``L`` the command's own noise is
+in ``φ_L``: the candidate must reach :data:`hiro.analyses.diagnosis.core.MIN_SNR` times the noise
+with its whole contribution, improve the held-out rows, and beat the simpler laws it resembles
+(:func:`hiro.analyses.diagnosis.core.actuator_supported`: offset, Coulomb, viscous, spring and a
+gain of the model's torque).
 """
 
 from __future__ import annotations
@@ -40,20 +40,13 @@ from hiro.analyses.diagnosis.effects.base import EffectType, _local
 
 #: Fractions of the rows whose command lies beyond the saturation level on the grid.
 SAT_FRACTIONS = tuple(np.round(np.geomspace(0.01, 0.5, 16), 4))
-#: Fractions of the rows whose command lies inside the dead band on the grid.
-DEAD_FRACTIONS = tuple(np.round(np.geomspace(0.02, 0.5, 12), 4))
-#: Range of θ (1: a hard limit; below: a soft knee / a reduced gain inside the band).
+#: Range of θ (1: a hard limit; below: a soft knee).
 LOSS_RANGE = (0.25, 1.0)
 
 
 def saturation_excess(u: np.ndarray, limit: float) -> np.ndarray:
     """``sign(u) max(|u| − L, 0)``, same shape as ``u``."""
     return np.sign(u) * np.maximum(np.abs(u) - limit, 0.0)
-
-
-def dead_band_part(u: np.ndarray, band: float) -> np.ndarray:
-    """``sign(u) min(|u|, δ)``, same shape as ``u``."""
-    return np.sign(u) * np.minimum(np.abs(u), band)
 
 
 class _Actuator(EffectType):
@@ -110,19 +103,3 @@ class TorqueSaturation(_Actuator):
         j = corr.index(where)
         corr.tau_limit[j] = p["limit"]
         corr.tau_limit_loss[j] = p["loss"]
-
-
-class DeadBand(_Actuator):
-    name, param_names, level_name = "actuator_dead_band", ("loss",), "band"
-    fractions = DEAD_FRACTIONS
-
-    def level(self, u, frac):
-        return float(np.quantile(np.abs(u), frac))
-
-    def phi(self, u, level):
-        return dead_band_part(u, level)
-
-    def apply(self, corr, where, p, data):
-        j = corr.index(where)
-        corr.tau_dead_band[j] = p["band"]
-        corr.tau_dead_loss[j] = p["loss"]

@@ -30,7 +30,6 @@ effect (JSON name)             extra torque the model needs / sensor model  appl
 ``sensor_scale``               ``F_meas = g F``                            force sensor model
 ``torque_sensor_gain``         ``τ_meas = g τ`` → ``(g − 1) τ_ID``          torque sensor model
 ``torque_saturation``          ``τ_act = u − θ sign(u) max(|u| − L, 0)``    actuator model (command u)
-``actuator_dead_band``         ``τ_act = u − θ sign(u) min(|u|, δ)``        actuator model (command u)
 =============================  =========================================  =======================
 
 Regressors that involve the model (armature, mass, encoder, sensor) are exact finite differences
@@ -148,7 +147,7 @@ UNITS = {
     "sensor_bias": {"b_x": "N", "b_y": "N", "b_z": "N"}, "sensor_scale": {"scale": "1"},
     "cogging_torque": {"P": "rad", "a_1": "N m", "b_1": "N m", "a_2": "N m", "b_2": "N m", "amplitude_1": "N m"},
     "torque_sensor_gain": {"gain": "1"},
-    "torque_saturation": {"limit": "N m", "loss": "1"}, "actuator_dead_band": {"band": "N m", "loss": "1"},
+    "torque_saturation": {"limit": "N m", "loss": "1"},
 }
 
 
