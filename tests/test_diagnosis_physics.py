@@ -170,6 +170,9 @@ def test_slow_sweep_names_coulomb_and_the_cable_not_load_friction():
     d = diagnose(_sweep_log(seed), keep_series=False)
     got = {c.effect: c.params for c in d.causes}
     assert "load_dependent_friction" not in got, (seed, got)
+    # the measured command flips exactly where the sharp Coulomb friction does: a law of the
+    # command (the saturation; the dead band was dropped for this) must not take the friction's place
+    assert "torque_saturation" not in got, (seed, got)
     assert "coulomb_friction" in got and got["coulomb_friction"]["f_c"] == pytest.approx(0.07, rel=0.15), (seed, got)
     assert "position_dependent_torque" in got and got["position_dependent_torque"]["k"] == pytest.approx(0.05, rel=0.3)
     # forward then back: halves in time would hold one direction each; the split saw it
@@ -246,14 +249,6 @@ def test_saturation_correction_is_the_actuators_law():
     big = np.abs(u[:, 0]) > 0.8
     assert np.allclose(c.actuator(u)[big, 0], np.sign(u[big, 0]) * (0.8 + 0.5 * (np.abs(u[big, 0]) - 0.8)))
     assert np.array_equal(Corrections(["a", "b"]).actuator(u), u)
-
-
-def test_saturation_does_not_fit_the_slow_sweeps_friction():
-    """On the slow sweep the measured command flips exactly where the sharp Coulomb friction does:
-    a law of the command (a saturation; a dead band, which was dropped for this) must not take
-    the friction's place (it has to beat offset, Coulomb, viscous, spring and gain)."""
-    d = diagnose(_sweep_log(draw_seed(600000)), keep_series=False)
-    assert "torque_saturation" not in {c.effect for c in d.causes}, d.names()
 
 
 def test_cogging_needs_periodic_structure_over_the_whole_range():
