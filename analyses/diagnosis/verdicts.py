@@ -153,6 +153,8 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
 #: live the excitation's motion and the slow drift of a coloured noise, which a split into blocks
 #: would let a sinusoid interpolate) to a quarter of the sampling rate, at most :data:`F_TIME_MAX`.
 F_TIME_MIN, F_TIME_MAX = 2.0, 50.0
+#: Above this many frequencies on the grid (a long log) the search starts from the periodogram's peak.
+MAX_FREQ_GRID = 1000
 
 
 def best_sinusoid(t: np.ndarray, y: np.ndarray):
@@ -168,8 +170,24 @@ def best_sinusoid(t: np.ndarray, y: np.ndarray):
     f_hi = min(F_TIME_MAX, 0.25 / dt)
     if f_hi <= F_TIME_MIN:
         return None
-    freqs = np.arange(F_TIME_MIN, f_hi, 1.0 / (4.0 * span))[:4000]
+    freqs = np.arange(F_TIME_MIN, f_hi, 1.0 / (4.0 * span))
     yc0 = y - y.mean()
+    if len(freqs) > MAX_FREQ_GRID:
+        # a long log: the grid of 1/(4 T) would be large; take the periodogram's peak of the
+        # series on a uniform grid (rows placed at their time, gaps left at zero) and fit the
+        # sinusoid on the grid of 1/(4 T) around it only
+        n = int(min(2 ** 22, np.ceil(span / dt) + 1))
+        u = np.zeros(n)
+        np.add.at(u, np.clip(np.round((t - t.min()) / dt).astype(int), 0, n - 1), yc0)
+        spec = np.abs(np.fft.rfft(u))
+        fq = np.fft.rfftfreq(n, dt)
+        band = (fq >= F_TIME_MIN) & (fq <= f_hi)
+        if not band.any():
+            return None
+        f0 = float(fq[band][np.argmax(spec[band])])
+        step = 1.0 / (4.0 * span)
+        freqs = f0 + step * np.arange(-8, 9)
+        freqs = freqs[(freqs >= F_TIME_MIN) & (freqs <= f_hi)]
     S, C = np.sin(2 * np.pi * np.outer(freqs, t)), np.cos(2 * np.pi * np.outer(freqs, t))
     S -= S.mean(axis=1, keepdims=True)
     C -= C.mean(axis=1, keepdims=True)
