@@ -146,6 +146,25 @@ class Controller:
         self._sidx = np.array([FINGERS.index(f) for f in model.fingers])
         self._mode0 = np.full(model.ndof, TORQUE, np.int8)
         self._loss_any = False
+        # eqs. (26) and the posture hold as one PD over all joints, τ = K (q_ref − q) + C (q̇_ref − q̇) + g:
+        # the arm's K4, K5 towards (q_Ad, q̇_Ad), an unused finger's hold gains towards its posture,
+        # zero on the held fingers (their law, eq. 25, is added on top)
+        nd = model.ndof
+        self._Kv, self._Cv = np.zeros(nd), np.zeros(nd)
+        self._qref, self._vref = np.zeros(nd), np.zeros(nd)
+        self._Kv[model.arm], self._Cv[model.arm] = self.K4, self.K5
+        self._qref[model.arm] = self.q_Ad
+        self._set_free(self.free_idx)
+        self._zero_tool = np.zeros(model.n_tool)
+        self._zero_tool.flags.writeable = False
+        self._zero6 = np.zeros(6)
+
+    def _set_free(self, idx: np.ndarray) -> None:
+        """Joints ``idx`` hold their posture (an unused finger, or one whose contact was lost)."""
+        if idx.size:
+            self._Kv[idx], self._Cv[idx] = self.Kh[idx], self.Ch[idx]
+            self._qref[idx], self._vref[idx] = self.q_posture[idx], 0.0
+            self.switch.ignore(idx)       # their limits are not switched: they are position-held already
 
     def _distribution_for(self, active: np.ndarray) -> ForceDistribution:
         key = tuple(bool(a) for a in active)
@@ -158,45 +177,41 @@ class Controller:
     def tick(self, r: Readings) -> Command:
         m, cfg, rec = self.m, self.cfg, self.rec
         t0 = time.perf_counter_ns()
-        m.update(r.q, r.dq)
+        q, dq = r.q, r.dq
+        m.update(q, dq)
         f_meas = m.sensor_forces_base(r.forces)
         t1 = time.perf_counter_ns()
         # 2. the force to display
-        F_env = self.scene.generalized_force(m, r.t) if self.scene is not None else np.zeros(m.n_tool)
+        F_env = self.scene.generalized_force(m, r.t) if self.scene is not None else self._zero_tool
         F_d = F_env - m.Q_grav
         if m.k:
             th = m.tool.skel.getPositions()[6:]
-            F_d = F_d.copy()
             F_d[6:] += self.tool_k * (th - self.tool_rest)   # cancel the opening spring
         # 3. distribution over the held contacts
-        f_d = np.zeros((m.n, 3))
         act = self.active
         if self._all_active:
             res = self.distribution.solve(m.D_tool, F_d, m.pull_dirs)
-            f_d[:] = res.f_C.reshape(-1, 3)
+            f_d = res.f_C.reshape(m.n, 3)
         else:
+            f_d = np.zeros((m.n, 3))
             rows = np.repeat(act, 3)
             res = self._distribution_for(act).solve(m.D_tool[rows], F_d, m.pull_dirs[act]) if act.any() else None
             if res is not None:
                 f_d[act] = res.f_C.reshape(-1, 3)
         t2 = time.perf_counter_ns()
         # 4. fingers, eq. (25)
-        dq, q = r.dq, r.q
-        dqF = dq[self.held_idx].reshape(m.n, 3)
         # damp the contacts' motion in the world, not the fingers' motion relative to a moving hand:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm_slice]          # a view when the arm's dofs are contiguous
-        dqF = dqF + solve(m.Jw, (m.JA @ dqA)[..., None])[..., 0]
+        dqF = dq[self.held_idx].reshape(m.n, 3) + solve(m.Jw, (m.JA_flat @ dqA).reshape(m.n, 3))
         if self.damp_hp is not None:
             # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
             # the operator's slow motion is not resisted (near a finger singularity K3 q̇ maps to a
             # Cartesian damping K3/σ² of hundreds of N s/m)
-            self._dq_lp += self.damp_hp * (dqF - self._dq_lp)
-            dqF = dqF - self._dq_lp
-        gF = m.g[self.held_idx].reshape(m.n, 3)
-        tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, gF, None if self._all_active else act)
-        tau = np.zeros(m.ndof)
-        tau[self.held_idx] = tauF.ravel()
+            lp = self._dq_lp
+            lp += self.damp_hp * (dqF - lp)
+            dqF -= lp
+        tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, None, None if self._all_active else act)
         # 5. arm, eqs. (26)-(27)
         t3 = time.perf_counter_ns()
         if self._ticks % cfg.qp_every == 0 or self._pis is None:
@@ -204,26 +219,25 @@ class Controller:
             if cfg.use_arm_qp:
                 # one QP step covers the qp_every ticks until the next one
                 self.v_Ad = self.arm_qp.solve(self.q_Ad, pis.grad, horizon=cfg.qp_every)
+                self._vref[m.arm] = self.v_Ad
         pis = self._pis
         self._ticks += 1
         if cfg.use_arm_qp:
             self.q_Ad = self.q_Ad + self.v_Ad * self.dt
+            self._qref[m.arm_slice] = self.q_Ad
         else:
-            self.v_Ad = np.zeros(6)
+            self.v_Ad = self._zero6
         t4 = time.perf_counter_ns()
-        fw = (m.R_wb @ f_d.T).T
-        react = np.einsum("nji,nj->i", m.JA, fw)
-        a = m.arm_slice
-        tau[a] = self.K4 * (self.q_Ad - q[a]) + self.K5 * (self.v_Ad - dq[a]) + m.g[a] + react
-        # unused fingers hold their posture
+        # eq. (26) and the unused fingers' posture: one PD over all joints (zero gains on the held
+        # fingers), then each held finger's eq. (25) and the arm's reaction Σ J_i,Aᵀ f_di on top
+        tau = self._Kv * (self._qref - q) + self._Cv * (self._vref - dq) + m.g
+        tau[self.held_idx] += tauF.ravel()
+        tau[m.arm_slice] += (f_d @ m.R_wb.T).ravel() @ m.JA_flat
         fi = self.free_idx
-        if fi.size:
-            tau[fi] = hold_torque(q[fi], dq[fi], self.q_posture[fi], self.Kh[fi], self.Ch[fi], m.g[fi])
-        # 6. limit switching on the held fingers and the arm
+        # 6. limit switching on the held fingers and the arm (the unused fingers are ignored by it)
         held = self.switch.update(q, tau)
-        held[fi] = False
         mode = self._mode0.copy()
-        if held.any():
+        if self.switch.any_held:
             h = np.flatnonzero(held)
             tau[h] = hold_torque(q[h], dq[h], self.switch.q_hold[h], self.Kh[h], self.Ch[h], m.g[h])
             mode[h] = POSITION
@@ -261,7 +275,8 @@ class Controller:
                                 "contact": self.m.contacts[i]})
             # the finger holds where it is
             idx = self.m.fdofs[i]
-            self.q_posture[idx] = self.m.robot.getPositions()[idx]
+            self.q_posture[idx] = self.m.q[idx]
             self.free_idx = np.concatenate([self.free_idx, idx]).astype(int)
+            self._set_free(idx)
             self._loss[i] = 0
         self._loss_any = bool(self._loss.any())

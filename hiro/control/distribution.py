@@ -30,6 +30,18 @@ feasible: f_C = 0 is) returns f_C = 0. Never NaN.
 
 The solver (``solver``, one of :data:`hiro.control.qp.SOLVERS`) is called through
 :class:`hiro.control.qp.DenseQP`: set up on the first tick, updated afterwards.
+
+**No limit active** (``shortcut``, on by default). Without the inequalities the problem's minimiser
+is closed form (the KKT system of the equality-constrained problem)::
+
+    f* = W⁻¹ D_tool (D_toolᵀ W⁻¹ D_tool)⁻¹ F_d
+
+and when f* satisfies every limit (with no tolerance) it *is* the QP's solution: an active-set
+solver (DAQP) starts from the same point with an empty active set and stops there; the others
+converge to it within their tolerance. So each tick first forms f* (a 6×6 solve) and checks it
+against the rows and the box in one product; only when a limit would be violated (or D_tool is
+singular) is the solver called. ``calls`` / ``solver_calls`` count the ticks and the solver's
+share (``hiro bench control`` reports it). The two agree to round-off (test).
 """
 
 from __future__ import annotations
@@ -41,10 +53,12 @@ import numpy as np
 
 from hiro.control.qp import DEFAULT_SOLVER, DenseQP
 from hiro.errors import HiroInputError
+from hiro.fastsolve import solve
 
 #: The octahedral face normals (each row gives the two faces ±s·f ≤ √2 R).
 _OCTA = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, -1.0], [1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]])
 EPS_LS = 1e-6
+_F64 = np.dtype(np.float64)
 TOL = 1e-6  # [N]: tolerance on the limits and the equality when checking a solution
 
 
@@ -77,7 +91,7 @@ class ForceDistribution:
     """The distribution QP of the module docstring, set up once for ``n_contacts`` and ``n_wrench``."""
 
     def __init__(self, n_contacts: int, n_wrench: int, limits: DistributionLimits,
-                 weights: np.ndarray | None = None, solver: str = DEFAULT_SOLVER):
+                 weights: np.ndarray | None = None, solver: str = DEFAULT_SOLVER, shortcut: bool = True):
         n = int(n_contacts)
         if n < 1 or int(n_wrench) < 1:
             raise DistributionError(f"force distribution: need n_contacts >= 1 and n_wrench >= 1, got {n_contacts}, {n_wrench}")
@@ -98,6 +112,10 @@ class ForceDistribution:
         if w.shape != (3 * n,) or not np.all(np.isfinite(w)) or not np.all(w > 0):
             raise DistributionError(f"force distribution: weights must be (n,) or (3n,) positive numbers, got shape {w.shape}")
         self.w = w
+        self._winv = (1.0 / w)[:, None]        # W⁻¹ as a column scale (3n, 1)
+        self.shortcut = bool(shortcut)
+        self.calls = 0
+        self.solver_calls = 0
         self.H = np.diag(2.0 * w)
         self.g0 = np.zeros(3 * n)
         a = np.repeat(mf / np.sqrt(2.0), 3)
@@ -126,9 +144,15 @@ class ForceDistribution:
 
     def _check(self, D_tool, F_desired, pull_dirs):
         n, m = self.n, self.m
-        D = np.asarray(D_tool, float)
-        F = np.asarray(F_desired, float).reshape(-1)
-        U = np.asarray(pull_dirs, float)
+        if (type(D_tool) is np.ndarray and type(F_desired) is np.ndarray and type(pull_dirs) is np.ndarray
+                and D_tool.dtype == _F64 and F_desired.dtype == _F64 and pull_dirs.dtype == _F64):
+            D, F, U = D_tool, F_desired, pull_dirs          # the controller's arrays: no conversion
+            if F.ndim != 1:
+                F = F.reshape(-1)
+        else:
+            D = np.asarray(D_tool, float)
+            F = np.asarray(F_desired, float).reshape(-1)
+            U = np.asarray(pull_dirs, float)
         if D.shape != (3 * n, m) or F.shape != (m,) or U.shape != (n, 3):
             raise DistributionError(f"force distribution: expected D_tool ({3 * n}, {m}), F_desired ({m},), pull_dirs ({n}, 3); "
                                     f"got {D.shape}, {F.shape}, {U.shape}")
@@ -154,6 +178,18 @@ class ForceDistribution:
         D, F, U = self._check(D_tool, F_desired, pull_dirs)
         n = self.n
         self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)
+        self.calls += 1
+        if self.shortcut:
+            # the equality-constrained minimiser; the QP's solution when it violates no limit
+            DW = D * self._winv
+            DT = D.T
+            try:
+                f = DW @ solve(DT @ DW, F)
+            except np.linalg.LinAlgError:   # a singular grasp map: the solver decides
+                f = None
+            if f is not None and self._inside(f, 0.0):
+                return DistributionResult(f, True, DT @ f - F)
+        self.solver_calls += 1
         self.AT[:] = D.T
         sol = self.qp_eq.solve(self.H if self._first else None, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
         self._first = False

@@ -55,6 +55,7 @@ class FingerForceControl:
             raise GainError(f"finger K3 = {gains.K3} N m s/rad: must be < 2 λ_min/Δt = {k3_bound(inertia_min, dt):.3g}")
         self.n, self.g, self.dt = n, gains, dt
         self.integral = np.zeros((n, 3))   # K2 ∫ e dt [N]
+        self._k2dt = gains.K2 * dt
         self.error = np.zeros((n, 3))
 
     def reset(self, i: int | None = None) -> None:
@@ -66,15 +67,17 @@ class FingerForceControl:
     def torques(self, Jc: np.ndarray, f_d: np.ndarray, f_meas: np.ndarray, dq: np.ndarray, grav: np.ndarray,
                 active: np.ndarray | None = None) -> np.ndarray:
         """τ_F (n×3) [N·m]. Jc (n,3,3), f_d, f_meas (n,3) [N, Σ_b], dq (n,3) [rad/s], grav (n,3) [N·m].
-        ``active`` (n,) bool: fingers whose contact is held (others get no force term)."""
+        ``active`` (n,) bool: fingers whose contact is held (others get no force term). ``grav``
+        None: the gravity term is left out (the caller adds it)."""
         G = self.g
-        e = f_d - f_meas
-        self.error[:] = e
+        e = np.subtract(f_d, f_meas, out=self.error)
         if active is not None:
             e = e * active[:, None]
-        self.integral += G.K2 * self.dt * e
-        np.minimum(np.maximum(self.integral, -G.i_limit, out=self.integral), G.i_limit, out=self.integral)   # np.clip, cheaper
-        F = f_d + G.K1 * e + self.integral
+        I = self.integral
+        I += self._k2dt * e
+        np.minimum(np.maximum(I, -G.i_limit, out=I), G.i_limit, out=I)   # np.clip, cheaper
+        F = f_d + G.K1 * e + I
         if active is not None:
             F = F * active[:, None]
-        return np.matmul(F[:, None, :], Jc)[:, 0] - G.K3 * dq + grav     # J_Fiᵀ F_i per finger
+        tau = np.matmul(F[:, None, :], Jc)[:, 0] - G.K3 * dq     # J_Fiᵀ F_i per finger
+        return tau if grav is None else tau + grav

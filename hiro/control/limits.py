@@ -54,6 +54,20 @@ class LimitSwitch:
         self._any_held = False
         self._none = np.zeros(self.lower.shape, bool)
 
+    def ignore(self, idx) -> None:
+        """Joints ``idx`` are not switched from now on (never held here): an unused finger, which
+        is position-controlled at its posture anyway. Their margins become ±inf."""
+        idx = np.atleast_1d(np.asarray(idx, int))
+        self._lo[idx], self._hi[idx] = -np.inf, np.inf
+        self._lo_l, self._hi_l = self._lo.tolist(), self._hi.tolist()
+        self.held[idx], self.side[idx] = False, 0
+        self._any_held = bool(self.held.any())
+
+    @property
+    def any_held(self) -> bool:
+        """Some joint was in position mode after the last :meth:`update`."""
+        return self._any_held
+
     def update(self, q: np.ndarray, tau_law: np.ndarray) -> np.ndarray:
         """The joints in position mode this tick (bool), given q and the torque their own law
         would apply. ``q_hold`` holds their targets."""

@@ -32,6 +32,8 @@ from hiro.params import load_params, value
 from hiro.robot import ARM_JOINTS, FINGERS
 
 WORLD = dart.dynamics.Frame.World()
+_FREE_POS = dart.dynamics.FreeJoint.convertToPositions
+_ISO = dart.math.Isometry3
 
 
 class ControlModel:
@@ -77,14 +79,27 @@ class ControlModel:
         self.Jw = np.zeros((n, 3, 3))
         self.Zw = np.zeros((n, 3, 3))
         self.JA = np.zeros((n, 3, 6))
+        self.JA_flat = np.zeros((3 * n, 6))                     # JA stacked contiguously (3n, 6)
         self.pull_dirs = np.zeros((n, 3))
         self._Ms = np.zeros((n, 4, 4))                          # seat world transforms
         self.seat_w = self._Ms[:, :3, 3]                        # views into them
-        self._Jall = np.zeros((n, 6, self.ndof))                # seat world Jacobians, rows [ω; v]
-        self._gi = np.arange(n)[:, None, None]                  # gathers: (n, 3 rows, 3 finger dofs)
-        self._gv = np.arange(3, 6)[None, :, None]
-        self._gw = np.arange(0, 3)[None, :, None]
-        self._gc = self.fidx[:, None, :]
+        # each seat's world Jacobian over the dofs it depends on (rows [ω; v]); when those are the
+        # arm's six then the finger's three (this URDF), Zw, Jw and JA are views into it: one DART
+        # read per seat, no gather
+        dep = [[s.getDependentGenCoordIndex(k) for k in range(s.getNumDependentGenCoords())]
+               for s in (self.hand.seat[f] for f in self.fingers)]
+        self._dep9 = all(d == list(self.arm) + list(fd) for d, fd in zip(dep, self.fdofs))
+        if self._dep9:
+            self._J9 = np.zeros((n, 6, 9))
+            self.Zw, self.Jw, self.JA = self._J9[:, 0:3, 6:9], self._J9[:, 3:6, 6:9], self._J9[:, 3:6, 0:6]
+        else:  # pragma: no cover - another robot description: the full Jacobian, gathered
+            self._Jall = np.zeros((n, 6, self.ndof))
+            self._gi = np.arange(n)[:, None, None]
+            self._gv = np.arange(3, 6)[None, :, None]
+            self._gw = np.arange(0, 3)[None, :, None]
+            self._gc = self.fidx[:, None, :]
+        self._zero3 = np.zeros(3)
+        self.q = self.q0.copy()                                 # the joint angles of the last update
         self.D_tool = np.zeros((3 * n, self.n_tool))
         self._D3 = self.D_tool.reshape(n, 3, self.n_tool)      # a view: D_tool's blocks
         self._Jt = np.zeros((n, 3, self.n_tool))              # the contacts' world linear Jacobians
@@ -116,49 +131,69 @@ class ControlModel:
 
     # -- per tick
     def update(self, q: np.ndarray, dq: np.ndarray) -> None:
-        """Set the model to the measured joint state and read everything the tick needs."""
+        """Set the model to the measured joint angles and read everything the tick needs.
+
+        Only the positions are set: nothing the tick reads from the model depends on its joint
+        velocities (Jacobians, transforms, gravity), so q̇ enters through ``v_tool`` and the
+        controller's own products; setting them too would only invalidate DART's caches again."""
         sk, hand, tool = self.robot, self.hand, self.tool
         sk.setPositions(q)
-        sk.setVelocities(dq)
-        Tb = hand.base.getWorldTransform().matrix()
+        self.q = q
+        Rs, Ms = self._Rs, self._Ms
+        if self._dep9:
+            J9, z = self._J9, self._zero3
+            for i, seat in enumerate(self.seat_bodies):     # two DART reads per seat, views afterwards
+                Ms[i] = seat.getTransform().matrix()       # world transform (getTransform's default frame)
+                J9[i] = seat.getWorldJacobian(z)           # 6×9, rows [ω; v], columns arm then finger
+        else:  # pragma: no cover
+            Jall = self._Jall
+            for i, seat in enumerate(self.seat_bodies):
+                Ms[i] = seat.getTransform().matrix()
+                Jall[i] = sk.getJacobian(seat, WORLD)
+            self.Jw[:] = Jall[self._gi, self._gv, self._gc]
+            self.Zw[:] = Jall[self._gi, self._gw, self._gc]
+            self.JA[:] = Jall[:, 3:, self.arm_slice]
+        Tb = hand.base.getTransform().matrix()
         hand.T_wb, hand.R_wb, hand.p_wb = Tb, Tb[:3, :3], Tb[:3, 3]     # what Hand.refresh_base does
-        self.R_wb, self.p_wb = hand.R_wb, hand.p_wb
-        Rs, Ms, Jall = self._Rs, self._Ms, self._Jall
-        for i, seat in enumerate(self.seat_bodies):     # two DART reads per seat, sliced afterwards
-            Ms[i] = seat.getWorldTransform().matrix()
-            Jall[i] = sk.getJacobian(seat, WORLD)      # 6×21, rows [ω; v]
-        self.Jw[:] = Jall[self._gi, self._gv, self._gc]
-        self.Zw[:] = Jall[self._gi, self._gw, self._gc]
-        self.JA[:] = Jall[:, 3:, self.arm_slice]
+        R_wb = self.R_wb = hand.R_wb
+        self.p_wb = hand.p_wb
+        self.JA_flat.reshape(self.n, 3, 6)[:] = self.JA
         np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
-        self.pull_dirs[:] = -(Rs[:, :, 0] @ self.R_wb)
-        np.matmul(self.R_wb.T, self.Jw, out=self.Jc)
+        np.negative(Rs[:, :, 0] @ R_wb, out=self.pull_dirs)
+        np.matmul(R_wb.T, self.Jw, out=self.Jc)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
-            tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
+            tool.skel.setPositions(_FREE_POS(_ISO(T_wt)))
             self._T_wt = T_wt
         elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)
-            tool.skel.setPositions(dart.dynamics.FreeJoint.convertToPositions(dart.math.Isometry3(T_wt)))
+            tool.skel.setPositions(_FREE_POS(_ISO(T_wt)))
             self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
         else:
             fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
             self.fk_residual = fk.residual
         # S as ToolKinematics._S computes it, in preallocated arrays
-        R, A, S = self.R_wb, self._A, self._Sb
-        A[0:3, 3:6] = R
-        A[3:6, 0:3] = R
-        S[:6, :6] = solve(tool.skel.getJacobian(tool.root, WORLD)[:, :6], A)
-        Jt = self._Jt
+        A, S = self._A, self._Sb
+        A[0:3, 3:6] = R_wb
+        A[3:6, 0:3] = R_wb
+        S[:6, :6] = solve(self._root_jacobian(), A)
+        Jt, tsk = self._Jt, tool.skel
         for i, body in enumerate(self.contact_bodies):
-            Jt[i] = tool.skel.getLinearJacobian(body, WORLD)
-        np.matmul(np.matmul(self.R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
+            Jt[i] = tsk.getLinearJacobian(body, WORLD)
+        np.matmul(np.matmul(R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
         self.g[:] = sk.getGravityForces()
-        self.Q_grav[:] = -(S.T @ np.asarray(tool.skel.getGravityForces()))
+        np.negative(S.T @ tsk.getGravityForces(), out=self.Q_grav)
         Jcf_qd = np.matmul(self.Jc, dq[self.fidx][..., None]).ravel()
         D = self.D_tool
-        self.v_tool[:] = solve(D.T @ D, D.T @ Jcf_qd)
+        DT = D.T
+        self.v_tool[:] = solve(DT @ D, DT @ Jcf_qd)
         self._S = S
+
+    def _root_jacobian(self) -> np.ndarray:
+        """The tool root's world Jacobian over its free joint (6×6, rows [ω; v]): the root depends
+        on the free joint's six dofs only (the same numbers as the skeleton's Jacobian's first six
+        columns)."""
+        return self.tool.root.getWorldJacobian(self._zero3)
 
     def sensor_forces_base(self, readings: np.ndarray) -> np.ndarray:
         """Fingertip forces of the held fingers in Σ_b (n×3) from the sensor readings (5×3, sensor
@@ -178,11 +213,12 @@ class ControlModel:
         key = (link, off.tobytes())
         got = self._points.get(key)
         if got is None:
-            got = self._points[key] = (self.tool.skel.getBodyNode(link), off.copy())
-        body, off = got
-        T = body.getWorldTransform().matrix()
-        p = T[:3, :3] @ off + T[:3, 3]
-        return p, self.tool.skel.getLinearJacobian(body, off, WORLD) @ self._S
+            got = self._points[key] = self.tool_point(link, off)
+        return got.world_and_map()
+
+    def tool_point(self, link: str, offset) -> "ToolPoint":
+        """A handle on a point of a tool link (the body looked up once) for per-tick reads."""
+        return ToolPoint(self, self.tool.skel.getBodyNode(link), np.array(offset, float))
 
     def point_map(self, link: str, offset) -> np.ndarray:
         """D_p (3×(6+k), world rows): ᵂṗ = D_p v_tool for a point of a tool link."""
@@ -198,6 +234,21 @@ class ControlModel:
 
     def tool_pose_world(self) -> np.ndarray:
         return self.tool.root.getWorldTransform().matrix().copy()
+
+
+class ToolPoint:
+    """A point of a tool link: its world position and its map D_p (3×(6+k), world rows,
+    ᵂṗ = D_p v_tool) at the model's current state, in two DART reads."""
+
+    __slots__ = ("model", "body", "offset", "_skel")
+
+    def __init__(self, model: ControlModel, body, offset: np.ndarray):
+        self.model, self.body, self.offset, self._skel = model, body, offset, model.tool.skel
+
+    def world_and_map(self) -> tuple[np.ndarray, np.ndarray]:
+        T = self.body.getTransform().matrix()
+        p = T[:3, :3] @ self.offset + T[:3, 3]
+        return p, self._skel.getLinearJacobian(self.body, self.offset, WORLD) @ self.model._S
 
 
 def _frame(P: np.ndarray) -> np.ndarray:

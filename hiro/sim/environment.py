@@ -52,16 +52,25 @@ class PenaltySurface:
         self.offset = np.zeros(3) if self.offset is None else np.asarray(self.offset, float)
         self.F_world = np.zeros(3)
         self.depth = 0.0
+        self._pn = float(self.point @ self.normal)
+        self._zero = np.zeros(3)
+        self._zero.flags.writeable = False
+        self._point = None
 
     def generalized_force(self, model, t: float) -> np.ndarray:
-        p, Dp = model.point_world_and_map(self.link, self.offset)
-        v = Dp @ model.v_tool
+        h = self._point
+        if h is None or h.model is not model:     # the working point's handle, looked up once
+            h = self._point = model.tool_point(self.link, self.offset)
+        p, Dp = h.world_and_map()
         n = self.normal
-        self.depth = float((self.point - p) @ n)
-        F = np.zeros(3)
-        if self.depth > 0:
+        self.depth = depth = self._pn - float(p @ n)        # (point − p)·n
+        if depth > 0:
+            v = Dp @ model.v_tool
             vn = float(v @ n)
-            F = max(0.0, self.K * self.depth - self.D * vn) * n - self.c_t * (v - vn * n)
+            # max(0, Kδ − Dṗ·n) n − c_t (ṗ − (ṗ·n) n), collected on n
+            F = (max(0.0, self.K * depth - self.D * vn) + self.c_t * vn) * n - self.c_t * v
+        else:
+            F = self._zero
         self.F_world = F
         return Dp.T @ F
 
