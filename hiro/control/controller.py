@@ -146,6 +146,7 @@ class Controller:
         self._sidx = np.array([FINGERS.index(f) for f in model.fingers])
         self._mode0 = np.full(model.ndof, TORQUE, np.int8)
         self._loss_any = False
+        self._loss2 = config.loss_force ** 2
         # eqs. (26) and the posture hold as one PD over all joints, τ = K (q_ref − q) + C (q̇_ref − q̇) + g:
         # the arm's K4, K5 towards (q_Ad, q̇_Ad), an unused finger's hold gains towards its posture,
         # zero on the held fingers (their law, eq. 25, is added on top)
@@ -256,17 +257,26 @@ class Controller:
         return Command(tau, mode)
 
     def _check_loss(self, t, f_meas, f_d, held):
-        got2 = np.einsum("ij,ij->i", f_meas, f_meas)
-        low = got2 < self.cfg.loss_force ** 2
-        if not self._loss_any and not low.any():
-            return      # every finger reads a force: nothing lost, no count running
-        at_limit = held[self.m.fidx].any(axis=1)
-        cmd2 = np.einsum("ij,ij->i", f_d, f_d)
-        lost = self.active & ~at_limit & (cmd2 > 0.01) & low
-        if not lost.any() and not self._loss.any():
-            return
-        self._loss = np.where(lost, self._loss + 1, 0)
-        for i in np.flatnonzero(self._loss >= 30):
+        """Count, per held finger, the ticks it reads < ``loss_force`` while commanding > 0.1 N,
+        none of its joints held at a limit; 30 in a row: the contact is lost (Python floats over
+        the 3-5 fingers: cheaper than a dozen numpy calls)."""
+        thr2 = self._loss2
+        fm = f_meas.tolist()
+        if not self._loss_any:
+            for x, y, z in fm:      # every finger reads a force: nothing lost, no count running
+                if x * x + y * y + z * z < thr2:
+                    break
+            else:
+                return
+        fd = f_d.tolist()
+        held_any = self.switch.any_held
+        loss, active = self._loss, self.active
+        for i, ((x, y, z), (a, b, c)) in enumerate(zip(fm, fd)):
+            low = x * x + y * y + z * z < thr2
+            at_limit = held_any and bool(held[self.m.fidx[i]].any())
+            lost = bool(active[i]) and not at_limit and a * a + b * b + c * c > 0.01 and low
+            loss[i] = loss[i] + 1 if lost else 0
+        for i in np.flatnonzero(loss >= 30):
             self.active[i] = False
             self._all_active = False
             self.fingers.reset(i)
@@ -278,5 +288,5 @@ class Controller:
             self.q_posture[idx] = self.m.q[idx]
             self.free_idx = np.concatenate([self.free_idx, idx]).astype(int)
             self._set_free(idx)
-            self._loss[i] = 0
-        self._loss_any = bool(self._loss.any())
+            loss[i] = 0
+        self._loss_any = bool(loss.any())

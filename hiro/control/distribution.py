@@ -80,11 +80,23 @@ class DistributionLimits:
     pull_off: np.ndarray
 
 
-@dataclass
 class DistributionResult:
-    f_C: np.ndarray        # (3n,) [N]
-    feasible: bool         # False: the least-squares-closest feasible forces were returned, tick flagged
-    residual: np.ndarray   # (n_wrench,) D_toolᵀ f_C − F_desired
+    """f_C (3n,) [N]; feasible (False: the least-squares-closest feasible forces were returned,
+    the tick flagged); residual (n_wrench,) D_toolᵀ f_C − F_desired, formed when first asked for."""
+
+    __slots__ = ("f_C", "feasible", "_residual", "_D", "_F")
+
+    def __init__(self, f_C: np.ndarray, feasible: bool, residual: np.ndarray | None = None, D=None, F=None):
+        self.f_C, self.feasible, self._residual, self._D, self._F = f_C, feasible, residual, D, F
+
+    @property
+    def residual(self) -> np.ndarray:
+        if self._residual is None:
+            self._residual = self._D.T @ self.f_C - self._F
+        return self._residual
+
+    def __repr__(self) -> str:
+        return f"DistributionResult(f_C={self.f_C!r}, feasible={self.feasible}, residual={self.residual!r})"
 
 
 class ForceDistribution:
@@ -141,6 +153,14 @@ class ForceDistribution:
         self._mag_r = np.repeat(4 * n + np.arange(n), 3)          # C[4n + i, 3i:3i+3] = u_i
         self._mag_c = np.arange(3 * n)
         self._first = True
+        # the shortcut's check, every limit one-sided: G f ≤ h (octahedron both ways, magnets, box
+        # both ways), one product and one comparison
+        oct_ = self.C[:4 * n]
+        self._G = np.vstack([oct_, -oct_, np.zeros((n, 3 * n)), np.eye(3 * n), -np.eye(3 * n)])
+        self._h = np.concatenate([self.u[:4 * n], -self.l[:4 * n], po, self.ub, -self.lb])
+        self._gmag_r = np.repeat(8 * n + np.arange(n), 3)         # G[8n + i, 3i:3i+3] = u_i
+        self._unit_w = bool(np.all(w == 1.0))
+        self._shape = ((3 * n, self.m), (self.m,), (n, 3))
 
     def _check(self, D_tool, F_desired, pull_dirs):
         n, m = self.n, self.m
@@ -175,21 +195,28 @@ class ForceDistribution:
 
     def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray) -> DistributionResult:
         """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3)."""
-        D, F, U = self._check(D_tool, F_desired, pull_dirs)
         n = self.n
-        self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)
         self.calls += 1
-        if self.shortcut:
-            # the equality-constrained minimiser; the QP's solution when it violates no limit
-            DW = D * self._winv
+        if (self.shortcut and type(D_tool) is np.ndarray and type(F_desired) is np.ndarray
+                and type(pull_dirs) is np.ndarray and (D_tool.shape, F_desired.shape, pull_dirs.shape) == self._shape
+                and D_tool.dtype == _F64 and F_desired.dtype == _F64 and pull_dirs.dtype == _F64):
+            # the equality-constrained minimiser; the QP's solution when it violates no limit. A
+            # non-finite input gives a non-finite r and goes on to the checks below
+            D, F = D_tool, F_desired
+            DW = D if self._unit_w else D * self._winv
             DT = D.T
             try:
                 f = DW @ solve(DT @ DW, F)
             except np.linalg.LinAlgError:   # a singular grasp map: the solver decides
                 f = None
-            if f is not None and self._inside(f, 0.0):
-                return DistributionResult(f, True, DT @ f - F)
+            if f is not None:
+                self._G[self._gmag_r, self._mag_c] = pull_dirs.ravel()
+                r = self._G @ f
+                if (r <= self._h).all() and math.isfinite(r.sum()):
+                    return DistributionResult(f, True, None, D, F)
+        D, F, U = self._check(D_tool, F_desired, pull_dirs)
         self.solver_calls += 1
+        self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)
         self.AT[:] = D.T
         sol = self.qp_eq.solve(self.H if self._first else None, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)
         self._first = False

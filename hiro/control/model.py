@@ -117,11 +117,13 @@ class ControlModel:
         self.P_tool = np.array([tool_c for tool_c in (self.tool.contact_in_tool(c) for c in self.contacts)])
         self.seat_bodies = [self.hand.seat[f] for f in self.fingers]
         self.contact_bodies = [self.tool.bodies[c] for c in self.contacts]
-        R_ss = [self.hand.sensor[f].getWorldTransform().rotation().T @ self.hand.seat[f].getWorldTransform().rotation()
-                for f in self.fingers]
+        # seat frame → sensor frame: the fixed joint's rotation (the identity in this URDF)
+        R_ss = [self.hand.seat[f].getTransform(self.hand.sensor[f]).rotation() for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
-        self.R_ws_held = np.zeros((self.n, 3, 3))
         self._Rs = self._Ms[:, :3, :3]
+        self._ss_identity = bool(np.array_equal(self.R_sensor_seat, np.broadcast_to(np.eye(3), self.R_sensor_seat.shape)))
+        # each held sensor's rotation in the world: the seat's own when the two frames coincide (a view)
+        self.R_ws_held = self._Rs if self._ss_identity else np.zeros((self.n, 3, 3))
         self._R_seat_sensor = np.ascontiguousarray(np.swapaxes(self.R_sensor_seat, 1, 2))
         self._F_tool_inv = _frame(self.P_tool).T if self.n == 3 else None
         self._P_tool_mean = self.P_tool.mean(0)
@@ -158,7 +160,8 @@ class ControlModel:
         R_wb = self.R_wb = hand.R_wb
         self.p_wb = hand.p_wb
         self.JA_flat.reshape(self.n, 3, 6)[:] = self.JA
-        np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
+        if not self._ss_identity:
+            np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
         np.negative(Rs[:, :, 0] @ R_wb, out=self.pull_dirs)
         np.matmul(R_wb.T, self.Jw, out=self.Jc)
         if self.rigid and self.n == 3:
@@ -271,13 +274,29 @@ def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray, P_too
     """ᵂT_tool (4×4) of a rigid tool from its three sphere centres: R = F_w F_toolᵀ (the frames the
     three points span in each), t from the centroids. Exact when the loops are closed (the seats on
     the spheres); a cheap closed form for three contacts (:func:`hiro.kinematics.kabsch` otherwise).
-    ``P_tool_mean``: P_tool's centroid if the caller keeps it (it is constant)."""
-    R = _frame(P_world) @ F_tool_inv
-    T = _EYE4.copy()
-    T[:3, :3] = R
-    c = P_tool.mean(0) if P_tool_mean is None else P_tool_mean
-    np.subtract(np.add(np.add(P_world[0], P_world[1]), P_world[2]) / 3.0, R @ c, out=T[:3, 3])
-    return T
+    ``P_tool_mean``: P_tool's centroid if the caller keeps it (it is constant).
+
+    In Python floats throughout (three 3×3 products and a 4×4 built once: a numpy call per step
+    would cost more than the arithmetic)."""
+    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = P_world.tolist()
+    ax, ay, az = p1x - p0x, p1y - p0y, p1z - p0z
+    bx, by, bz = p2x - p0x, p2y - p0y, p2z - p0z
+    na = math.sqrt(ax * ax + ay * ay + az * az)
+    xx, xy, xz = ax / na, ay / na, az / na
+    zx, zy, zz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    nz = math.sqrt(zx * zx + zy * zy + zz * zz)
+    zx, zy, zz = zx / nz, zy / nz, zz / nz
+    yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx
+    # R = F_w @ F_tool_inv, F_w = [[xx, yx, zx], [xy, yy, zy], [xz, yz, zz]]
+    (g00, g01, g02), (g10, g11, g12), (g20, g21, g22) = F_tool_inv.tolist()
+    r00, r01, r02 = xx * g00 + yx * g10 + zx * g20, xx * g01 + yx * g11 + zx * g21, xx * g02 + yx * g12 + zx * g22
+    r10, r11, r12 = xy * g00 + yy * g10 + zy * g20, xy * g01 + yy * g11 + zy * g21, xy * g02 + yy * g12 + zy * g22
+    r20, r21, r22 = xz * g00 + yz * g10 + zz * g20, xz * g01 + yz * g11 + zz * g21, xz * g02 + yz * g12 + zz * g22
+    cx, cy, cz = (P_tool.mean(0) if P_tool_mean is None else P_tool_mean).tolist()
+    tx = (p0x + p1x + p2x) / 3.0 - (r00 * cx + r01 * cy + r02 * cz)
+    ty = (p0y + p1y + p2y) / 3.0 - (r10 * cx + r11 * cy + r12 * cz)
+    tz = (p0z + p1z + p2z) / 3.0 - (r20 * cx + r21 * cy + r22 * cz)
+    return np.array([[r00, r01, r02, tx], [r10, r11, r12, ty], [r20, r21, r22, tz], [0.0, 0.0, 0.0, 1.0]])
 
 
 _EYE4 = np.eye(4)

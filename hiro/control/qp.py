@@ -107,7 +107,7 @@ class DenseQP:
             x, ok, status = None, False, str(exc)
         if x is None or not np.isfinite(x).all():
             return QPSolution(self._zero.copy(), False, status if x is None else "non-finite")
-        return QPSolution(np.asarray(x, float), ok, status)
+        return QPSolution(np.array(x, float), ok, status)     # a copy: a solver may reuse its buffer
 
 
 def _fin(v):
