@@ -5,7 +5,8 @@ The knife held by the connection analysis's fingers, the operator pressing it in
 Per tick the controller's computation is split into the model reads (joint state into the model,
 closed-chain FK, D_tool, Jacobians, gravity, sensor forces), the distribution QP, the arm QP
 (PI, its analytic gradient, the QP) and the rest (eq. 25, eq. 26, limits, bookkeeping); the
-plant's step (DART world step + sensors + operator) is timed apart. JSON keys: ``tick_us``
+plant's period (its ``read()``: joint state and sensor model, and its ``apply()``: operator, DART world
+step, magnets) is timed apart as the step. JSON keys: ``tick_us``
 {median, p99} (controller only, the default solver, wall clock), ``tick_cpu_us`` (the same in
 process CPU time: what the tick costs when the shared machine preempts it), ``split_us`` {part: {median, p99}},
 ``step_us`` {median, p99}, ``realtime_factor`` (Δt / (median tick + median step)); the arm QP
@@ -53,6 +54,7 @@ def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
     tick, step, cpu = [], [], []
     split = {k: [] for k in ("model", "distribution", "arm_qp", "rest")}
     for k in range(ticks + warmup):
+        tr = time.perf_counter_ns()
         r = e.plant.read()
         c0 = time.process_time_ns()
         t0 = time.perf_counter_ns()
@@ -64,7 +66,7 @@ def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
         if k >= warmup:
             tick.append((t1 - t0) / 1e3)
             cpu.append((c1 - c0) / 1e3)
-            step.append((t2 - t1) / 1e3)
+            step.append(((t2 - t1) + (t0 - tr)) / 1e3)     # the plant's period: its read and its step
             for key, v in e.controller.rec.split_ns.items():
                 split[key].append(v / 1e3)
     return {"tick": tick, "step": step, "split": split, "dt": e.plant.dt, "cpu": cpu}

@@ -29,14 +29,15 @@ class ArmQP:
         self.last_ok = True
         self._first = True
         self.solver = solver
+        # the Hessian does not depend on the state: Γ (motion cost) + 0 (the PI task is linear)
+        H1, self._c1 = motion_cost(self.G)
+        self.H = H1 + pi_task(np.zeros(6))[0]
 
     def solve(self, q_d: np.ndarray, grad_pi: np.ndarray, horizon: int = 1) -> np.ndarray:
         """v (6,) [rad/s], held for ``horizon`` ticks (the position bounds cover all of them)."""
-        H1, c1 = motion_cost(self.G)
-        H2, c2 = pi_task(grad_pi)
+        c = self._c1 + pi_task(grad_pi)[1]
         lb, ub = velocity_bounds(q_d, self.lower, self.upper, self.margin, self.v_max, self.dt * horizon)
-        H = H1 + H2
-        sol = self.qp.solve(H if self._first or self.solver == "quadprog" else None, c1 + c2, lb=lb, ub=ub)
+        sol = self.qp.solve(self.H if self._first or self.solver == "quadprog" else None, c, lb=lb, ub=ub)
         self._first = False
         self.last_ok = sol.ok
-        return np.clip(sol.x, lb, ub) if sol.ok else np.zeros(6)
+        return np.minimum(np.maximum(sol.x, lb), ub) if sol.ok else np.zeros(6)     # np.clip, cheaper

@@ -140,7 +140,7 @@ class ControlModel:
         controller's own products; setting them too would only invalidate DART's caches again."""
         sk, hand, tool = self.robot, self.hand, self.tool
         sk.setPositions(q)
-        self.q = q
+        self.q[:] = q
         Rs, Ms = self._Rs, self._Ms
         if self._dep9:
             J9, z = self._J9, self._zero3

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hiro.fastsolve import det, singular_values, solve
-from hiro.performance import log_abs_det_gradient, scale_vector, w_q, w_q_gradient
+from hiro.performance import log_abs_det_gradient, scale_vector
 
 
 _SCALE: dict = {}   # scale_vector per (n_tool, revolute joints, L): constant, kept
@@ -41,33 +41,46 @@ class PIState:
 
 
 def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -> PIState:
-    """PI and its analytic gradient over the arm joints at the model's current state."""
+    """PI and its analytic gradient over the arm joints at the model's current state (the joint
+    angles of its last :meth:`~hiro.control.model.ControlModel.update`)."""
     n = model.n
     rev = [True] * model.k if revolute is None else revolute
     key = (model.n_tool, tuple(rev), model.L)
     s = _SCALE.get(key)
     if s is None:
         s = _SCALE[key] = scale_vector(*key)
-    Dh = model.D_tool * s
-    grasp = float(singular_values(Dh).prod())
-    q = model.robot.getPositions()
+    grasp = float(singular_values(model.D_tool * s).prod())
     J, Z, JA = model.Jw, model.Zw, model.JA
     detJ = float(np.abs(det(J / model.L)).prod())
     dqdA = -solve(J, JA)                                   # (n, 3, 6)
-    glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
-    qF = q[model.fidx]
-    wq = float(np.sum(w_q(qF, model.flo, model.fhi, gamma)))
-    gwq = np.einsum("nj,njk->k", w_q_gradient(qF, model.flo, model.fhi, gamma), dqdA)
+    qF = model.q[model.fidx]
+    # W_q (eq. 16) and its gradient from the same two exponentials (performance.w_q, w_q_gradient)
+    ea = np.exp(-gamma * (qF - model.flo))
+    eb = np.exp(gamma * (qF - model.fhi))
+    wq = -float((ea + eb).sum())
+    # Σ_i (∂ log|det J_i|/∂q_Fi · α W̄_A/d + β ∂W_q/∂q_Fi) dq_Fi/dq_A, one contraction for both
     d = model.n_tool + 3 * n
     wab = float(np.power(np.maximum(grasp * detJ, 0.0), 1.0 / d))   # performance.normalise_w_a (a scalar: no errstate needed)
+    lad = log_abs_det_gradient(J, Z)
+    gw = np.stack([lad, gamma * (ea - eb)])               # (2, n, 3)
+    glog, gwq = np.einsum("anj,njk->ak", gw, dqdA)
     g_wa = wab / d * glog
     grad = alpha * g_wa + beta * gwq
     return PIState(alpha * wab + beta * wq, wab, wq, grad, g_wa, gwq)
 
 
 def pi_task(grad: np.ndarray, weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(H, c) = (0, −weight ∇PI): minimising it raises PI to first order."""
-    return np.zeros((grad.size, grad.size)), -weight * np.asarray(grad)
+    """(H, c) = (0, −weight ∇PI): minimising it raises PI to first order. H is a shared read-only
+    zero matrix (the task is linear)."""
+    n = grad.size
+    H = _ZEROS.get(n)
+    if H is None:
+        H = _ZEROS[n] = np.zeros((n, n))
+        H.flags.writeable = False
+    return H, -weight * np.asarray(grad)
+
+
+_ZEROS: dict = {}
 
 
 def motion_cost(gamma_matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import dartpy as dart
 import numpy as np
 
 from hiro.assembly import assemble
@@ -28,6 +29,8 @@ from hiro.params import load_params, value
 from hiro.robot import FINGERS
 from hiro.sim.magnet import Magnets
 from hiro.sim.sensor import SensorModel
+
+_WORLD = dart.dynamics.Frame.World()
 
 
 @dataclass
@@ -70,49 +73,66 @@ class SimPlant:
         self.t = 0.0
         self.steps = 0
         self.tau_applied = np.zeros(self.ndof)
+        h = asm.hand
+        self._seats = [h.seat[f] for f in FINGERS]
+        self._bf = np.zeros((5, 6))                  # seat body forces [torque; force], seat frames
+        self._bf_by_finger = {f: self._bf[j] for j, f in enumerate(FINGERS)}   # views
+        self._bf_step = -1
+        # seat → sensor rotation: the fixed joint's (constant; exactly the identity in this URDF)
+        self._R_ss = np.array([h.seat[f].getTransform(h.sensor[f]).rotation() for f in FINGERS])
+        self._ss_identity = bool(np.array_equal(self._R_ss, np.broadcast_to(np.eye(3), self._R_ss.shape)))
+        self._zero3 = np.zeros(3)
+        self._empty = np.zeros(0)
 
     # -- the interface
     def read(self) -> Readings:
         sk = self.robot
-        return Readings(self.t, sk.getPositions().copy(), sk.getVelocities().copy(), self.sensor.read(self.true_forces()))
+        # dartpy returns fresh arrays (Eigen vectors by value): no copies needed
+        return Readings(self.t, sk.getPositions(), sk.getVelocities(), self.sensor.read(self.true_forces()))
 
     def apply(self, cmd: Command) -> None:
         sk = self.robot
         dq = sk.getVelocities()
         tau = np.minimum(np.maximum(cmd.tau, self._neg_effort), self.effort)   # np.clip, cheaper
         self.tau_applied = tau
-        q = sk.getPositions()
-        for j, i in self._fr_idx:
-            d = 1 if dq[i] >= 0 else -1
-            sk.getDof(i).setCoulombFriction(self.friction.stiction(j, q[i], d))
+        if self._fr_idx:
+            q = sk.getPositions()
+            for j, i in self._fr_idx:
+                d = 1 if dq[i] >= 0 else -1
+                sk.getDof(i).setCoulombFriction(self.friction.stiction(j, q[i], d))
         sk.setForces(tau - self.damping * dq)
         if self.operator is not None and self.grip is not None:
             self._apply_operator()
         self.world.step()
         self.t += self.dt
         self.steps += 1
-        self.magnets.check(self.t)
+        self._read_seats()
+        self.magnets.check(self.t, self._bf_by_finger)
 
     # -- plant-side truth (never given to the controller)
+    def _read_seats(self) -> None:
+        """Each seat's body force (6,) after this step, read once for the sensors and the magnets."""
+        bf = self._bf
+        for j, seat in enumerate(self._seats):
+            bf[j] = seat.getBodyForce()
+        self._bf_step = self.steps
+
     def true_forces(self) -> np.ndarray:
-        """(5×3) force through each sensor onto its seat, in the sensor frame [N]."""
-        out = np.empty((5, 3))
-        h = self.asm.hand
-        for j, f in enumerate(FINGERS):
-            seat = h.seat[f]
-            R_ss = h.sensor[f].getWorldTransform().rotation().T @ seat.getWorldTransform().rotation()
-            out[j] = R_ss @ np.asarray(seat.getBodyForce())[3:6]
-        return out
+        """(5×3) force through each sensor onto its seat, in the sensor frame [N]: the seat's body
+        force (seat frame) rotated by the fixed seat→sensor rotation (the identity in this URDF)."""
+        if self._bf_step != self.steps:
+            self._read_seats()
+        F = self._bf[:, 3:6]
+        return F.copy() if self._ss_identity else np.matmul(self._R_ss, F[..., None])[..., 0]
 
     def _apply_operator(self):
         b = self.grip
-        T = b.getWorldTransform()
-        x, R = T.translation(), T.rotation()
-        w, v = np.asarray(b.getAngularVelocity()), np.asarray(b.getLinearVelocity())  # world
-        th = self.tool_skel.getPositions()[6:] if self.k else np.zeros(0)
-        dth = self.tool_skel.getVelocities()[6:] if self.k else np.zeros(0)
-        F, M, tau = self.operator.wrench(self.t, x, v, R, w, th, dth, self.dt)
-        b.addExtForce(F, np.zeros(3), False, True)
+        T = b.getTransform().matrix()               # world (getTransform's default frame)
+        V = b.getSpatialVelocity(_WORLD, _WORLD)    # [ω; v] of the grip origin, world
+        th = self.tool_skel.getPositions()[6:] if self.k else self._empty
+        dth = self.tool_skel.getVelocities()[6:] if self.k else self._empty
+        F, M, tau = self.operator.wrench(self.t, T[:3, 3], V[3:], T[:3, :3], V[:3], th, dth, self.dt)
+        b.addExtForce(F, self._zero3, False, True)
         b.addExtTorque(M, False)
         if self.k:
             f = np.zeros(self.tool_skel.getNumDofs())

@@ -25,6 +25,7 @@ class SensorModel:
         self.noise = float(value(params, "sensor.noise")) if noise is None else float(noise)
         self.bias = np.zeros((5, 3)) if bias is None else np.asarray(bias, float).reshape(5, 3)
         self.rng = rng
+        self._neg_range = -self.range
 
     def read(self, f_true: np.ndarray) -> np.ndarray:
         """Readings (5×3) from the true sensor-frame forces (5×3)."""
@@ -33,4 +34,4 @@ class SensorModel:
             f = f + self.rng.normal(0.0, self.noise, f.shape)
         if self.resolution > 0:
             f = np.round(f / self.resolution) * self.resolution
-        return np.clip(f, -self.range, self.range)
+        return np.minimum(np.maximum(f, self._neg_range), self.range)   # np.clip, cheaper
