@@ -10,8 +10,12 @@ step, magnets) is timed apart as the step. JSON keys: ``tick_us``
 {median, p99} (controller only, the default solver, wall clock), ``tick_cpu_us`` (the same in
 process CPU time: what the tick costs when the shared machine preempts it), ``split_us`` {part: {median, p99}},
 ``step_us`` {median, p99}, ``realtime_factor`` (Δt / (median tick + median step)); the arm QP
-runs every 10th tick (``arm.qp_every``), so its split median is ~0 and its p99 is its cost; ``solvers``
-{name: {median, p99, distribution_median}}. With the optional extra ``bench`` (``pin-pink``)
+runs every 10th tick (``arm.qp_every``), so its split median is ~0 and its p99 is its cost;
+``distribution_solver_share``: the share of ticks on which the distribution called its solver (it
+does only when the closed-form equality-constrained minimiser violates a limit,
+:mod:`hiro.control.distribution`); ``solvers`` {name: {median, p99, distribution_median,
+arm_qp_median, distribution_solver_share, solver_every_tick}}, the last the same run with that
+shortcut off (the solver on every tick: the solvers' own cost). With the optional extra ``bench`` (``pin-pink``)
 installed, Pink's ``solve_ik`` on the same URDF (five fingertip frame tasks + posture, and with three
 manipulability tasks on the held seats) is timed too, with its ratio to our tick;
 otherwise it is skipped with a message. The machine is shared: figures vary between runs.
@@ -37,7 +41,7 @@ def _stats(x) -> dict:
     return {"median": float(np.median(x)), "p99": float(np.percentile(x, 99))}
 
 
-def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
+def _time_solver(solver: str, ticks: int, warmup: int, shortcut: bool = True) -> dict:
     from hiro.analyses.knife_press import knife_reference
     from hiro.analyses.setup import build
     from hiro.params import value
@@ -51,6 +55,8 @@ def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
                                         float(value(e.control, "knife_press.damping")), link=link, offset=off)
     T = (ticks + warmup) * e.plant.dt
     e.operator.reference = knife_reference(e.p0, e.R0, T, 0.012, 0.01)
+    dist = e.controller.distribution
+    dist.shortcut = shortcut
     tick, step, cpu = [], [], []
     split = {k: [] for k in ("model", "distribution", "arm_qp", "rest")}
     for k in range(ticks + warmup):
@@ -63,13 +69,16 @@ def _time_solver(solver: str, ticks: int, warmup: int) -> dict:
         c1 = time.process_time_ns()
         e.plant.apply(cmd)
         t2 = time.perf_counter_ns()
+        if k == warmup - 1:
+            calls0, solver0 = dist.calls, dist.solver_calls
         if k >= warmup:
             tick.append((t1 - t0) / 1e3)
             cpu.append((c1 - c0) / 1e3)
             step.append(((t2 - t1) + (t0 - tr)) / 1e3)     # the plant's period: its read and its step
             for key, v in e.controller.rec.split_ns.items():
                 split[key].append(v / 1e3)
-    return {"tick": tick, "step": step, "split": split, "dt": e.plant.dt, "cpu": cpu}
+    share = (dist.solver_calls - solver0) / max(1, dist.calls - calls0)
+    return {"tick": tick, "step": step, "split": split, "dt": e.plant.dt, "cpu": cpu, "solver_share": share}
 
 
 def _pink(ticks: int) -> dict | str:
@@ -110,19 +119,26 @@ def run(args) -> dict:
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
     from hiro.control.qp import check_solver, solver_available
 
-    res = {}
+    res, every = {}, {}
     for s in solvers:
         check_solver(s)
         if solver_available(s):
             res[s] = _time_solver(s, args.ticks, args.warmup)
+            # the same run with the distribution's shortcut off: its solver on every tick
+            every[s] = _time_solver(s, args.ticks, args.warmup, shortcut=False)
     main = "daqp" if "daqp" in res else next(iter(res))
     r = res[main]
     tick, step = _stats(r["tick"]), _stats(r["step"])
     out = {"solver": main, "ticks": args.ticks,
            "tick_us": tick, "tick_cpu_us": _stats(r["cpu"]), "split_us": {k: _stats(v) for k, v in r["split"].items()}, "step_us": step,
            "realtime_factor": r["dt"] * 1e6 / (tick["median"] + step["median"]),
+           "distribution_solver_share": r["solver_share"],
            "solvers": {s: dict(_stats(v["tick"]), distribution_median=float(np.median(v["split"]["distribution"])),
-                               arm_qp_median=float(np.median(v["split"]["arm_qp"]))) for s, v in res.items()},
+                               arm_qp_median=float(np.median(v["split"]["arm_qp"])),
+                               distribution_solver_share=v["solver_share"],
+                               solver_every_tick=dict(_stats(every[s]["tick"]),
+                                                      distribution_median=float(np.median(every[s]["split"]["distribution"]))))
+                       for s, v in res.items()},
            "targets": {"tick_median_us": 150, "tick_p99_us": 400, "realtime_factor": 3}}
     pk = _pink(min(args.ticks, 500))
     out["pink_solve_ik_us"] = pk

@@ -33,13 +33,15 @@ PHASES = (0.10, 0.30, 0.65, 0.80)
 def knife_reference(p0, R0, T: float, depth: float, slide: float):
     a, b, c, d = (T * s for s in PHASES)
 
+    none = np.zeros(0)
+
     def ref(t: float) -> Reference:
         z, dz = smooth_step(t, a, b)
         x, dx = smooth_step(t, b, c)
         u, du = smooth_step(t, d, T)
         p = p0 + np.array([slide * x, 0.0, -depth * (z - u)])
         v = np.array([slide * dx, 0.0, -depth * (dz - du)])
-        return Reference(p, v, R0, np.zeros(0), np.zeros(0))
+        return Reference(p, v, R0, none, none)
 
     return ref
 

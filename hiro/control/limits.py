@@ -53,6 +53,7 @@ class LimitSwitch:
         self._lo_l, self._hi_l = self._lo.tolist(), self._hi.tolist()
         self._any_held = False
         self._none = np.zeros(self.lower.shape, bool)
+        self._none.flags.writeable = False
 
     def ignore(self, idx) -> None:
         """Joints ``idx`` are not switched from now on (never held here): an unused finger, which
@@ -73,7 +74,7 @@ class LimitSwitch:
         would apply. ``q_hold`` holds their targets."""
         lo, hi = self._lo, self._hi
         if not self._any_held and (q >= lo).all() and (q <= hi).all():
-            return self._none.copy()          # the common case: nothing near a limit, nothing held
+            return self._none                 # the common case: nothing near a limit, nothing held (read-only)
         held, side, rel = self.held, self.side, self.release
         # entering (a loop over the few joints outside the margins: cheaper than masks over all 21)
         for i in np.flatnonzero((q < lo) | (q > hi)).tolist():

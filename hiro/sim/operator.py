@@ -22,6 +22,7 @@ a relaxed human grip (hand ≈ 0.3 kg, grip stiffness ≈ 1-3 kN/m), not measure
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -84,10 +85,10 @@ class Operator:
 
 
 def rotvec(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis × angle) of a rotation matrix (log map), for angles below π."""
-    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
-    th = np.arccos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if th < 1e-6:
-        return 0.5 * w
-    return th / (2.0 * np.sin(th)) * w
+    """The rotation vector (axis × angle) of a rotation matrix (log map), for angles below π.
+    (Python floats: nine numbers, cheaper than numpy calls.)"""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    th = math.acos(c)
+    k = 0.5 if th < 1e-6 else th / (2.0 * math.sin(th))
+    return np.array([k * (r21 - r12), k * (r02 - r20), k * (r10 - r01)])

@@ -26,12 +26,15 @@ class SensorModel:
         self.bias = np.zeros((5, 3)) if bias is None else np.asarray(bias, float).reshape(5, 3)
         self.rng = rng
         self._neg_range = -self.range
+        self._no_bias = not self.bias.any()
 
     def read(self, f_true: np.ndarray) -> np.ndarray:
         """Readings (5×3) from the true sensor-frame forces (5×3)."""
-        f = f_true + self.bias
         if self.noise > 0:
-            f = f + self.rng.normal(0.0, self.noise, f.shape)
+            # (f_true + bias) + noise; a zero bias adds nothing (the noise follows)
+            f = (f_true if self._no_bias else f_true + self.bias) + self.rng.normal(0.0, self.noise, f_true.shape)
+        else:
+            f = f_true + self.bias
         if self.resolution > 0:
             f = np.round(f / self.resolution) * self.resolution
         return np.minimum(np.maximum(f, self._neg_range), self.range)   # np.clip, cheaper
