@@ -127,3 +127,45 @@ def test_bad_input_is_named():
     from hiro.control.qp import UnknownSolverError, DenseQP
     with pytest.raises(UnknownSolverError, match="--solver"):
         DenseQP(3, solver="gurobi")
+
+
+@pytest.mark.parametrize("solver", SOLVERS_HERE)
+def test_shortcut_gives_the_solvers_answer_and_calls_it_exactly_when_a_limit_binds(solver):
+    """The closed-form equality-constrained minimiser is returned only when it violates no limit
+    (then it is the QP's solution: the solver, run on the same tick, agrees); when a limit binds
+    the solver runs and the answer is the solver's. Wrenches and pull directions drawn at random,
+    weights unequal, about half the draws large enough that some limit is active."""
+    rng = np.random.default_rng(20261215)
+    w = np.array([1.0, 2.5, 0.7])
+    with_cut = ForceDistribution(3, 6, LIM, weights=w, solver=solver)
+    without = ForceDistribution(3, 6, LIM, weights=w, solver=solver, shortcut=False)
+    bound = 0
+    for k in range(40):
+        pts = PTS + rng.normal(0, 0.004, PTS.shape)
+        D = grasp_map(pts)
+        Uk = U + rng.normal(0, 0.2, U.shape)
+        Uk /= np.linalg.norm(Uk, axis=1, keepdims=True)
+        F = rng.normal(0, 1.0 if k % 2 else 4.0, 6) * np.array([1, 1, 1, 0.02, 0.02, 0.02])
+        before = with_cut.solver_calls
+        a, b = with_cut.solve(D, F, Uk), without.solve(D, F, Uk)
+        called = with_cut.solver_calls > before
+        # the closed form, and whether it is inside every limit, computed here independently
+        Wi = np.repeat(1.0 / w, 3)[:, None]
+        f_star = Wi * D @ np.linalg.solve(D.T @ (Wi * D), F)
+        inside = with_cut.satisfies_limits(f_star, Uk, tol=-1e-9)
+        outside = not with_cut.satisfies_limits(f_star, Uk, tol=1e-9)
+        assert not (inside and called) and not (outside and not called), (k, inside, outside, called)
+        bound += called
+        assert np.allclose(a.residual, D.T @ a.f_C - F)
+        if solver == "proxqp" and not (a.feasible and b.feasible):
+            # ProxQP (eps 1e-7, warm-started: path dependent) sometimes misses the 1e-4 equality
+            # check on these unequally weighted draws and flags the tick; the shortcut's exact
+            # answer is never flagged
+            assert a.feasible or called
+            continue
+        assert a.feasible == b.feasible
+        tol = 1e-6 if solver != "proxqp" else 2e-3    # ProxQP's eps (README: up to 9e-4 off)
+        assert np.allclose(a.f_C, b.f_C, atol=tol * (1 + np.abs(b.f_C).max())), (k, a.f_C, b.f_C)
+        assert np.allclose(a.residual, D.T @ a.f_C - F)
+    assert with_cut.calls == 40 and without.solver_calls == 40
+    assert 5 <= bound <= 35, bound      # both branches exercised
