@@ -169,3 +169,19 @@ def test_shortcut_gives_the_solvers_answer_and_calls_it_exactly_when_a_limit_bin
         assert np.allclose(a.residual, D.T @ a.f_C - F)
     assert with_cut.calls == 40 and without.solver_calls == 40
     assert 5 <= bound <= 35, bound      # both branches exercised
+
+
+@pytest.mark.parametrize("solver", ["daqp", "quadprog"])
+def test_shortcut_leaves_a_rank_deficient_grasp_to_the_solver(solver):
+    """Two contacts left for a 6-wrench (a ball came off): D_toolᵀ D_tool is singular, the closed
+    form is garbage; the shortcut must not return it (it did, before the equality check)."""
+    lim = DistributionLimits(np.array([3.6, 3.6]), np.array([4.5, 4.5]))
+    D = grasp_map(PTS[:2])
+    rng = np.random.default_rng(7)
+    with_cut = ForceDistribution(2, 6, lim, solver=solver)
+    without = ForceDistribution(2, 6, lim, solver=solver, shortcut=False)
+    for _ in range(10):
+        F = rng.normal(0, 0.3, 6) * np.array([1, 1, 1, 0.02, 0.02, 0.02])
+        a, b = with_cut.solve(D, F, U[:2]), without.solve(D, F, U[:2])
+        assert a.feasible == b.feasible and np.allclose(a.f_C, b.f_C, atol=1e-6)
+    assert with_cut.solver_calls == 10

@@ -166,6 +166,8 @@ class Controller:
             self._Kv[idx], self._Cv[idx] = self.Kh[idx], self.Ch[idx]
             self._qref[idx], self._vref[idx] = self.q_posture[idx], 0.0
             self.switch.ignore(idx)       # their limits are not switched: they are position-held already
+        self._mode_free = self._mode0.copy()
+        self._mode_free[self.free_idx] = POSITION
 
     def _distribution_for(self, active: np.ndarray) -> ForceDistribution:
         key = tuple(bool(a) for a in active)
@@ -204,7 +206,7 @@ class Controller:
         # damp the contacts' motion in the world, not the fingers' motion relative to a moving hand:
         # q̇_F + J_i⁻¹ J_i,A q̇_A (zero when the arm alone moves and the contact stays put)
         dqA = dq[m.arm_slice]          # a view when the arm's dofs are contiguous
-        dqF = dq[self.held_idx].reshape(m.n, 3) + solve(m.Jw, (m.JA_flat @ dqA).reshape(m.n, 3))
+        dqF = m.dqF + solve(m.Jw, (m.JA_flat @ dqA).reshape(m.n, 3))
         if self.damp_hp is not None:
             # damp the fast part only: q̇ − low-pass(q̇) (first order, cut-off ``damping_highpass_hz``);
             # the operator's slow motion is not resisted (near a finger singularity K3 q̇ maps to a
@@ -213,6 +215,8 @@ class Controller:
             lp += self.damp_hp * (dqF - lp)
             dqF -= lp
         tauF = self.fingers.torques(m.Jc, f_d, f_meas, dqF, None, None if self._all_active else act)
+        if not self._all_active:
+            tauF[~act] = 0.0          # a finger whose contact was lost holds its posture (the PD below)
         # 5. arm, eqs. (26)-(27)
         t3 = time.perf_counter_ns()
         if self._ticks % cfg.qp_every == 0 or self._pis is None:
@@ -234,15 +238,13 @@ class Controller:
         tau = self._Kv * (self._qref - q) + self._Cv * (self._vref - dq) + m.g
         tau[self.held_idx] += tauF.ravel()
         tau[m.arm_slice] += (f_d @ m.R_wb.T).ravel() @ m.JA_flat
-        fi = self.free_idx
         # 6. limit switching on the held fingers and the arm (the unused fingers are ignored by it)
         held = self.switch.update(q, tau)
-        mode = self._mode0.copy()
+        mode = self._mode_free.copy()          # torque mode, the unused fingers in position mode
         if self.switch.any_held:
             h = np.flatnonzero(held)
             tau[h] = hold_torque(q[h], dq[h], self.switch.q_hold[h], self.Kh[h], self.Ch[h], m.g[h])
             mode[h] = POSITION
-        mode[fi] = POSITION
         # 7. friction compensation
         if self.friction is not None:
             tau += self.friction.torque(q, dq, m.ndof) * (mode == TORQUE)

@@ -36,11 +36,12 @@ is closed form (the KKT system of the equality-constrained problem)::
 
     f* = W⁻¹ D_tool (D_toolᵀ W⁻¹ D_tool)⁻¹ F_d
 
-and when f* satisfies every limit (with no tolerance) it *is* the QP's solution: an active-set
-solver (DAQP) starts from the same point with an empty active set and stops there; the others
-converge to it within their tolerance. So each tick first forms f* (a 6×6 solve) and checks it
-against the rows and the box in one product; only when a limit would be violated (or D_tool is
-singular) is the solver called. ``calls`` / ``solver_calls`` count the ticks and the solver's
+and when f* satisfies the equality to round-off (‖D_toolᵀf* − F_d‖ ≤ 1e-9 (1 + ‖F_d‖²)^½; a
+rank-deficient D_tool, e.g. two contacts left for a 6-wrench, fails it) and every limit (with no
+tolerance) it *is* the QP's solution: an active-set solver (DAQP) starts from the same point with
+an empty active set and stops there; the others converge to it within their tolerance. So each
+tick first forms f* (a 6×6 solve) and checks it against the rows and the box in one product;
+only otherwise is the solver called. ``calls`` / ``solver_calls`` count the ticks and the solver's
 share (``hiro bench control`` reports it). The two agree to round-off (test).
 """
 
@@ -210,10 +211,14 @@ class ForceDistribution:
             except np.linalg.LinAlgError:   # a singular grasp map: the solver decides
                 f = None
             if f is not None:
-                self._G[self._gmag_r, self._mag_c] = pull_dirs.ravel()
-                r = self._G @ f
-                if (r <= self._h).all() and math.isfinite(r.sum()):
-                    return DistributionResult(f, True, None, D, F)
+                # the equality holds to round-off (a rank-deficient grasp map, e.g. two contacts
+                # for a 6-wrench, gives a singular or ill-conditioned system: the solver decides)
+                res = DT @ f - F
+                if float(res @ res) <= 1e-18 * (1.0 + float(F @ F)):
+                    self._G[self._gmag_r, self._mag_c] = pull_dirs.ravel()
+                    r = self._G @ f
+                    if (r <= self._h).all() and math.isfinite(r.sum()):
+                        return DistributionResult(f, True, res)
         D, F, U = self._check(D_tool, F_desired, pull_dirs)
         self.solver_calls += 1
         self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)

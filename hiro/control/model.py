@@ -80,6 +80,8 @@ class ControlModel:
         self.Zw = np.zeros((n, 3, 3))
         self.JA = np.zeros((n, 3, 6))
         self.JA_flat = np.zeros((3 * n, 6))                     # JA stacked contiguously (3n, 6)
+        self._JA_flat3 = self.JA_flat.reshape(n, 3, 6)          # a view of it
+        self.dqF = np.zeros((n, 3))
         self.pull_dirs = np.zeros((n, 3))
         self._Ms = np.zeros((n, 4, 4))                          # seat world transforms
         self.seat_w = self._Ms[:, :3, 3]                        # views into them
@@ -121,6 +123,7 @@ class ControlModel:
         R_ss = [self.hand.seat[f].getTransform(self.hand.sensor[f]).rotation() for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
         self._Rs = self._Ms[:, :3, :3]
+        self._Rx = self._Ms[:, :3, 0]                         # each seat's x axis (world), a view
         self._ss_identity = bool(np.array_equal(self.R_sensor_seat, np.broadcast_to(np.eye(3), self.R_sensor_seat.shape)))
         # each held sensor's rotation in the world: the seat's own when the two frames coincide (a view)
         self.R_ws_held = self._Rs if self._ss_identity else np.zeros((self.n, 3, 3))
@@ -159,10 +162,10 @@ class ControlModel:
         hand.T_wb, hand.R_wb, hand.p_wb = Tb, Tb[:3, :3], Tb[:3, 3]     # what Hand.refresh_base does
         R_wb = self.R_wb = hand.R_wb
         self.p_wb = hand.p_wb
-        self.JA_flat.reshape(self.n, 3, 6)[:] = self.JA
+        self._JA_flat3[:] = self.JA
         if not self._ss_identity:
             np.matmul(Rs, self._R_seat_sensor, out=self.R_ws_held)
-        np.negative(Rs[:, :, 0] @ R_wb, out=self.pull_dirs)
+        np.negative(self._Rx @ R_wb, out=self.pull_dirs)
         np.matmul(R_wb.T, self.Jw, out=self.Jc)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
@@ -186,7 +189,8 @@ class ControlModel:
         np.matmul(np.matmul(R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
         self.g[:] = sk.getGravityForces()
         np.negative(S.T @ tsk.getGravityForces(), out=self.Q_grav)
-        Jcf_qd = np.matmul(self.Jc, dq[self.fidx][..., None]).ravel()
+        dqF = self.dqF = dq[self.fidx]                          # (n, 3) the held fingers' joint velocities
+        Jcf_qd = np.matmul(self.Jc, dqF[..., None]).ravel()
         D = self.D_tool
         DT = D.T
         self.v_tool[:] = solve(DT @ D, DT @ Jcf_qd)
@@ -243,14 +247,14 @@ class ToolPoint:
     """A point of a tool link: its world position and its map D_p (3×(6+k), world rows,
     ᵂṗ = D_p v_tool) at the model's current state, in two DART reads."""
 
-    __slots__ = ("model", "body", "offset", "_skel")
+    __slots__ = ("model", "body", "offset", "_skel", "_off_h")
 
     def __init__(self, model: ControlModel, body, offset: np.ndarray):
         self.model, self.body, self.offset, self._skel = model, body, offset, model.tool.skel
+        self._off_h = np.append(offset, 1.0)       # homogeneous: p = (ᵂT_link [o; 1])[:3]
 
     def world_and_map(self) -> tuple[np.ndarray, np.ndarray]:
-        T = self.body.getTransform().matrix()
-        p = T[:3, :3] @ self.offset + T[:3, 3]
+        p = (self.body.getTransform().matrix() @ self._off_h)[:3]
         return p, self._skel.getLinearJacobian(self.body, self.offset, WORLD) @ self.model._S
 
 
