@@ -108,7 +108,9 @@ class ControlModel:
         self.Q_grav = np.zeros(self.n_tool)
         self._A = np.zeros((6, 6))
         self._Sb = np.eye(self.n_tool)       # S: the joint block stays the identity
-        self.v_tool = np.zeros(self.n_tool)
+        self._v_tool = np.zeros(self.n_tool)
+        self._v_stale = False
+        self._T_root = None                  # ᵂT of the tool root when the tick computed it (rigid tools)
         self.g = np.zeros(self.ndof)
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
@@ -170,10 +172,11 @@ class ControlModel:
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
             tool.skel.setPositions(_FREE_POS(_ISO(T_wt)))
-            self._T_wt = T_wt
+            self._T_wt = self._T_root = T_wt
         elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)
             tool.skel.setPositions(_FREE_POS(_ISO(T_wt)))
+            self._T_root = T_wt
             self.fk_residual = float(np.max(np.linalg.norm(self.P_tool @ T_wt[:3, :3].T + T_wt[:3, 3] - self.seat_w, axis=1)))
         else:
             fk = tool_forward_kinematics(hand, tool, self.pairs, tol=1e-9, max_iter=8)
@@ -189,12 +192,21 @@ class ControlModel:
         np.matmul(np.matmul(R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
         self.g[:] = sk.getGravityForces()
         np.negative(S.T @ tsk.getGravityForces(), out=self.Q_grav)
-        dqF = self.dqF = dq[self.fidx]                          # (n, 3) the held fingers' joint velocities
-        Jcf_qd = np.matmul(self.Jc, dqF[..., None]).ravel()
-        D = self.D_tool
-        DT = D.T
-        self.v_tool[:] = solve(DT @ D, DT @ Jcf_qd)
+        self.dqF = dq[self.fidx]                                # (n, 3) the held fingers' joint velocities
+        self._v_stale = True                                    # v_tool: formed when first asked for
         self._S = S
+
+    @property
+    def v_tool(self) -> np.ndarray:
+        """v_tool (6+k,) = D_tool⁺ J_CF q̇_F (closure, eq. 12) at the last update, formed on first use
+        in a tick (the environment needs it only in contact)."""
+        if self._v_stale:
+            Jcf_qd = np.matmul(self.Jc, self.dqF[..., None]).ravel()
+            D = self.D_tool
+            DT = D.T
+            self._v_tool[:] = solve(DT @ D, DT @ Jcf_qd)
+            self._v_stale = False
+        return self._v_tool
 
     def _root_jacobian(self) -> np.ndarray:
         """The tool root's world Jacobian over its free joint (6×6, rows [ω; v]): the root depends
@@ -247,15 +259,19 @@ class ToolPoint:
     """A point of a tool link: its world position and its map D_p (3×(6+k), world rows,
     ᵂṗ = D_p v_tool) at the model's current state, in two DART reads."""
 
-    __slots__ = ("model", "body", "offset", "_skel", "_off_h")
+    __slots__ = ("model", "body", "offset", "_skel", "_off_h", "_root")
 
     def __init__(self, model: ControlModel, body, offset: np.ndarray):
         self.model, self.body, self.offset, self._skel = model, body, offset, model.tool.skel
         self._off_h = np.append(offset, 1.0)       # homogeneous: p = (ᵂT_link [o; 1])[:3]
+        self._root = body.getName() == model.tool.root.getName()
 
     def world_and_map(self) -> tuple[np.ndarray, np.ndarray]:
-        p = (self.body.getTransform().matrix() @ self._off_h)[:3]
-        return p, self._skel.getLinearJacobian(self.body, self.offset, WORLD) @ self.model._S
+        m = self.model
+        # on the root of a rigid tool, the pose this tick set (DART's own transform of it, to round-off)
+        T = m._T_root if (self._root and m._T_root is not None) else self.body.getTransform().matrix()
+        p = (T @ self._off_h)[:3]
+        return p, self._skel.getLinearJacobian(self.body, self.offset, WORLD) @ m._S
 
 
 def _frame(P: np.ndarray) -> np.ndarray:
