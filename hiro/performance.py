@@ -95,18 +95,18 @@ _LO_P1 = _LO_P2 = _LO[:, :, None]
 _HI_P1 = _HI_P2 = _HI[:, :, None]
 
 
-def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray) -> np.ndarray:
+def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray, J_inv: np.ndarray | None = None) -> np.ndarray:
     """∂ log|det J|/∂q_j for the translational Jacobian J (3×3) of a point on a serial chain of
     three revolute joints, given J (3×3, columns ẑ_k × (p − o_k)) and the angular Jacobian J_ang
     (3×3, columns the joint axes ẑ_k), in one frame fixed to the chain's base.
 
     For a serial chain ∂J_k/∂q_j = ẑ_min(j,k) × J_max(j,k) (the column of the later joint
     rotates about the earlier axis), and ∂ log|det J| = tr(J⁻¹ ∂J). Returns (3,) [1/rad].
-    Batched: J_lin, J_ang of shape (..., 3, 3) give (..., 3).
+    Batched: J_lin, J_ang of shape (..., 3, 3) give (..., 3). ``J_inv``: J⁻¹ if the caller has it.
     """
     J = np.asarray(J_lin, float)
     Z = np.asarray(J_ang, float)
-    Jinv = _fast_inv(J)                          # np.linalg.inv, bit for bit
+    Jinv = _fast_inv(J) if J_inv is None else J_inv     # np.linalg.inv, bit for bit
     Zt, Jt = np.swapaxes(Z, -1, -2), np.swapaxes(J, -1, -2)   # (..., k, 3): columns as rows
     # a × b = a[1 2 0] b[2 0 1] − a[2 0 1] b[1 2 0], a = ẑ_min(j,k), b = J_max(j,k), gathered at once
     dJ = np.ascontiguousarray(Zt[..., _LO_P1, _P1] * Jt[..., _HI_P2, _P2] - Zt[..., _LO_P2, _P2] * Jt[..., _HI_P1, _P1])

@@ -19,11 +19,12 @@ motion (eq. 27's −½ ΔqᵀΓΔq with Δq = v Δt absorbed in Γ).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.fastsolve import det, singular_values, solve
+from hiro.fastsolve import det, inv
 from hiro.performance import log_abs_det_gradient, scale_vector
 
 
@@ -49,10 +50,14 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     s = _SCALE.get(key)
     if s is None:
         s = _SCALE[key] = scale_vector(*key)
-    grasp = float(singular_values(model.D_tool * s).prod())
+    # Π σ(D̂_tool) = √det(D̂ᵀD̂) (performance._sqrt_det_gram by the singular values; the 6×6 Gram
+    # determinant is the same number, a tenth of the cost)
+    Dh = model.D_tool * s
+    grasp = math.sqrt(max(float(det(Dh.T @ Dh)), 0.0))
     J, Z, JA = model.Jw, model.Zw, model.JA
     detJ = float(np.abs(det(J / model.L)).prod())
-    dqdA = -solve(J, JA)                                   # (n, 3, 6)
+    Jinv = inv(J)
+    dqdA = -(Jinv @ JA)                                    # (n, 3, 6) dq_F/dq_A = −J⁻¹ J_A
     qF = model.q[model.fidx]
     # W_q (eq. 16) and its gradient from the same two exponentials (performance.w_q, w_q_gradient)
     ea = np.exp(-gamma * (qF - model.flo))
@@ -61,7 +66,7 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     # Σ_i (∂ log|det J_i|/∂q_Fi · α W̄_A/d + β ∂W_q/∂q_Fi) dq_Fi/dq_A, one contraction for both
     d = model.n_tool + 3 * n
     wab = float(np.power(np.maximum(grasp * detJ, 0.0), 1.0 / d))   # performance.normalise_w_a (a scalar: no errstate needed)
-    lad = log_abs_det_gradient(J, Z)
+    lad = log_abs_det_gradient(J, Z, Jinv)
     gw = np.stack([lad, gamma * (ea - eb)])               # (2, n, 3)
     glog, gwq = np.einsum("anj,njk->ak", gw, dqdA)
     g_wa = wab / d * glog
