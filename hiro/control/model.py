@@ -111,6 +111,7 @@ class ControlModel:
         self._v_tool = np.zeros(self.n_tool)
         self._v_stale = False
         self._T_root = None                  # ᵂT of the tool root when the tick computed it (rigid tools)
+        self._root_joint = self.tool.root.getParentJoint()
         self.g = np.zeros(self.ndof)
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
@@ -171,7 +172,7 @@ class ControlModel:
         np.matmul(R_wb.T, self.Jw, out=self.Jc)
         if self.rigid and self.n == 3:
             T_wt = triad(self.P_tool, self.seat_w, self._F_tool_inv, self._P_tool_mean)
-            tool.skel.setPositions(_FREE_POS(_ISO(T_wt)))
+            self._root_joint.setTransform(_ISO(T_wt))     # = setPositions(convertToPositions(T)), one call
             self._T_wt = self._T_root = T_wt
         elif self.rigid and self.n > 3:
             T_wt = kabsch(self.P_tool, self.seat_w)

@@ -131,13 +131,17 @@ class _Daqp:
 
     def solve(self, H, g, A, b, C, l, u, lb, ub):
         n, ne = self.n, self.n_eq
-        self.M[:ne] = A
-        self.M[ne:] = C
+        if ne:
+            self.M[:ne] = A
+        if self.n_in:
+            self.M[ne:] = C
         if lb is not self._lb or ub is not self._ub:      # the same (unchanged) arrays: no refill
-            self.bu[:n], self.bl[:n] = _fin(ub), _fin(lb)
+            np.minimum(np.maximum(ub, -BIG, out=self.bu[:n]), BIG, out=self.bu[:n])    # _fin, in place
+            np.minimum(np.maximum(lb, -BIG, out=self.bl[:n]), BIG, out=self.bl[:n])
             self._lb, self._ub = lb, ub
-        self.bu[n:n + ne] = b
-        self.bl[n:n + ne] = b
+        if ne:
+            self.bu[n:n + ne] = b
+            self.bl[n:n + ne] = b
         if l is not self._l or u is not self._u:
             self.bu[n + ne:], self.bl[n + ne:] = _fin(u), _fin(l)
             self._l, self._u = l, u
