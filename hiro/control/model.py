@@ -122,6 +122,9 @@ class ControlModel:
         self.P_tool = np.array([tool_c for tool_c in (self.tool.contact_in_tool(c) for c in self.contacts)])
         self.seat_bodies = [self.hand.seat[f] for f in self.fingers]
         self.contact_bodies = [self.tool.bodies[c] for c in self.contacts]
+        # each contact's point as (the nearest ancestor not welded to it, the point in that body's
+        # frame): DART's Jacobian of the same point, without computing the welded bodies' frames
+        self._contact_pts = [_unweld(b) for b in self.contact_bodies]
         # seat frame → sensor frame: the fixed joint's rotation (the identity in this URDF)
         R_ss = [self.hand.seat[f].getTransform(self.hand.sensor[f]).rotation() for f in self.fingers]
         self.R_sensor_seat = np.array(R_ss)                   # seat frame → sensor frame (fixed)
@@ -188,8 +191,8 @@ class ControlModel:
         A[3:6, 0:3] = R_wb
         S[:6, :6] = solve(self._root_jacobian(), A)
         Jt, tsk = self._Jt, tool.skel
-        for i, body in enumerate(self.contact_bodies):
-            Jt[i] = tsk.getLinearJacobian(body, WORLD)
+        for i, (body, off) in enumerate(self._contact_pts):
+            Jt[i] = tsk.getLinearJacobian(body, off, WORLD)
         np.matmul(np.matmul(R_wb.T, Jt), S, out=self._D3)     # D_i = ᵂR_bᵀ J_i S, stacked
         self.g[:] = sk.getGravityForces()
         np.negative(S.T @ tsk.getGravityForces(), out=self.Q_grav)
@@ -254,6 +257,19 @@ class ControlModel:
 
     def tool_pose_world(self) -> np.ndarray:
         return self.tool.root.getWorldTransform().matrix().copy()
+
+
+def _unweld(body) -> tuple:
+    """(ancestor, offset): ``body``'s origin as a point of the nearest ancestor it is not welded to."""
+    T = np.eye(4)
+    while True:
+        j = body.getParentJoint()
+        parent = body.getParentBodyNode()
+        if parent is None or j.getType() != "WeldJoint":
+            return body, T[:3, 3].copy()
+        # ᵖT_body = ᵖT_joint · ʲT_body (a weld has no motion)
+        T = j.getTransformFromParentBodyNode().matrix() @ np.linalg.inv(j.getTransformFromChildBodyNode().matrix()) @ T
+        body = parent
 
 
 class ToolPoint:
