@@ -12,10 +12,17 @@ needs:
   ``JA[i]`` (3×6, world);
 * ``g`` (21,) the robot's gravity torques [N·m] (DART ``getGravityForces``: M q̈ + c + g = τ);
 * ``Q_grav`` (6+k,) the tool's gravity as a generalised force on v_tool = [ᵇṗ, ᵇω, θ̇]: Sᵀ(−g_tool);
-* ``v_tool`` (6+k,) from the finger velocities, v_tool = D_tool⁺ J_CF q̇_F (closure, eq. 12);
+* ``v_tool`` (6+k,) from the finger velocities, v_tool = D_tool⁺ J_CF q̇_F (closure, eq. 12),
+  formed when first read in a tick;
 * the sensor-to-Σ_b rotations and seat weights that turn readings into fingertip forces;
 * ``pull_dirs`` (n×3, Σ_b): −x of each seat, the direction along which a force on the ball pulls
   it out of the magnet's cup (the cup opens along the distal link, +x of ``<finger>_seat``).
+
+The reads are the fewest DART calls that give these (``hiro bench control`` times them): the
+robot's positions only (no velocities: nothing read depends on them), per seat one world
+transform and one world Jacobian over the nine dofs the seat depends on (Jw, Zw, JA are views of
+it), the hand base's transform, the gravity torques; the tool's pose through its free joint, its
+root Jacobian, one point Jacobian per contact (on the body the contact is welded to), its gravity.
 """
 
 from __future__ import annotations
