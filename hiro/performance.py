@@ -93,6 +93,10 @@ _HI = np.array([[max(j, k) for k in range(3)] for j in range(3)])
 _P1, _P2 = np.array([1, 2, 0]), np.array([2, 0, 1])            # the cross product's index cycles
 _LO_P1 = _LO_P2 = _LO[:, :, None]
 _HI_P1 = _HI_P2 = _HI[:, :, None]
+# both terms of the cross product gathered at once: index (term, j, k, m)
+_LO2, _HI2 = _LO[None, :, :, None], _HI[None, :, :, None]
+_PA = np.stack([_P1, _P2])[:, None, None, :]     # a's components: [1 2 0] then [2 0 1]
+_PB = np.stack([_P2, _P1])[:, None, None, :]     # b's components: [2 0 1] then [1 2 0]
 
 
 def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray, J_inv: np.ndarray | None = None) -> np.ndarray:
@@ -108,11 +112,15 @@ def log_abs_det_gradient(J_lin: np.ndarray, J_ang: np.ndarray, J_inv: np.ndarray
     Z = np.asarray(J_ang, float)
     Jinv = _fast_inv(J) if J_inv is None else J_inv     # np.linalg.inv, bit for bit
     Zt, Jt = np.swapaxes(Z, -1, -2), np.swapaxes(J, -1, -2)   # (..., k, 3): columns as rows
-    # a × b = a[1 2 0] b[2 0 1] − a[2 0 1] b[1 2 0], a = ẑ_min(j,k), b = J_max(j,k), gathered at once
-    dJ = np.ascontiguousarray(Zt[..., _LO_P1, _P1] * Jt[..., _HI_P2, _P2] - Zt[..., _LO_P2, _P2] * Jt[..., _HI_P1, _P1])
+    # a × b = a[1 2 0] b[2 0 1] − a[2 0 1] b[1 2 0], a = ẑ_min(j,k), b = J_max(j,k), each factor
+    # gathered for both terms at once: (..., term, j, k, m)
+    A, B = Zt[..., _LO2, _PA], Jt[..., _HI2, _PB]
+    AB = A * B
+    dJ = AB[..., 0, :, :, :] - AB[..., 1, :, :, :]
     # (..., j, k, m) = ∂J[m,k]/∂q_j
-    # tr(J⁻¹ ∂J_j) = Σ_k Σ_m Jinv[k, m] ∂J[m, k]
-    return np.einsum("...km,...jkm->...j", Jinv, dJ)
+    # tr(J⁻¹ ∂J_j) = Σ_k Σ_m Jinv[k, m] ∂J[m, k]: one product over (k, m)
+    lead = dJ.shape[:-3]
+    return (dJ.reshape(*lead, 3, 9) @ Jinv.reshape(*lead, 9, 1))[..., 0]
 
 
 def w_q(q: np.ndarray, lower: np.ndarray, upper: np.ndarray, gamma: float) -> np.ndarray:

@@ -55,7 +55,7 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     Dh = model.D_tool * s
     grasp = math.sqrt(max(float(det(Dh.T @ Dh)), 0.0))
     J, Z, JA = model.Jw, model.Zw, model.JA
-    detJ = float(np.abs(det(J / model.L)).prod())
+    detJ = abs(math.prod(det(J).tolist())) / model.L ** (3 * n)      # Π |det(J_i / L)|
     Jinv = inv(J)
     dqdA = -(Jinv @ JA)                                    # (n, 3, 6) dq_F/dq_A = −J⁻¹ J_A
     qF = model.q[model.fidx]
@@ -65,10 +65,11 @@ def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -
     wq = -float((ea + eb).sum())
     # Σ_i (∂ log|det J_i|/∂q_Fi · α W̄_A/d + β ∂W_q/∂q_Fi) dq_Fi/dq_A, one contraction for both
     d = model.n_tool + 3 * n
-    wab = float(np.power(np.maximum(grasp * detJ, 0.0), 1.0 / d))   # performance.normalise_w_a (a scalar: no errstate needed)
-    lad = log_abs_det_gradient(J, Z, Jinv)
-    gw = np.stack([lad, gamma * (ea - eb)])               # (2, n, 3)
-    glog, gwq = np.einsum("anj,njk->ak", gw, dqdA)
+    wab = max(grasp * detJ, 0.0) ** (1.0 / d)          # performance.normalise_w_a, on a Python float
+    gw = np.empty((2, 3 * n))                             # [∂ log|det J_i|/∂q_Fi ; ∂W_q/∂q_Fi], stacked
+    gw[0] = log_abs_det_gradient(J, Z, Jinv).ravel()
+    np.multiply(gamma, ea - eb, out=gw[1].reshape(n, 3))
+    glog, gwq = gw @ dqdA.reshape(3 * n, 6)               # Σ_i over the fingers in one product
     g_wa = wab / d * glog
     grad = alpha * g_wa + beta * gwq
     return PIState(alpha * wab + beta * wq, wab, wq, grad, g_wa, gwq)
