@@ -193,7 +193,7 @@ class Controller:
         # 3. distribution over the held contacts
         act = self.active
         if self._all_active:
-            res = self.distribution.solve(m.D_tool, F_d, m.pull_dirs)
+            res = self.distribution.solve(m.D_tool, F_d, m.pull_dirs, m.gram_inv)
             f_d = res.f_C.reshape(m.n, 3)
         else:
             f_d = np.zeros((m.n, 3))

@@ -194,8 +194,10 @@ class ForceDistribution:
         ok_mag = np.all(np.sum(f * pull_dirs, axis=1) <= self.limits.pull_off + tol)
         return bool(ok_box and ok_oct and ok_mag)
 
-    def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray) -> DistributionResult:
-        """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3)."""
+    def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray,
+              gram_inv: np.ndarray | None = None) -> DistributionResult:
+        """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3).
+        ``gram_inv``: (D_toolᵀ D_tool)⁻¹ if the caller has it (used with unit weights only)."""
         n = self.n
         self.calls += 1
         if (self.shortcut and type(D_tool) is np.ndarray and type(F_desired) is np.ndarray
@@ -207,7 +209,7 @@ class ForceDistribution:
             DW = D if self._unit_w else D * self._winv
             DT = D.T
             try:
-                f = DW @ solve(DT @ DW, F)
+                f = D @ (gram_inv @ F) if (gram_inv is not None and self._unit_w) else DW @ solve(DT @ DW, F)
             except np.linalg.LinAlgError:   # a singular grasp map: the solver decides
                 f = None
             if f is not None:

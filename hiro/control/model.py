@@ -33,7 +33,7 @@ import dartpy as dart
 import numpy as np
 
 from hiro.assembly import assemble
-from hiro.fastsolve import solve
+from hiro.fastsolve import inv, solve
 from hiro.kinematics import kabsch, tool_forward_kinematics
 from hiro.params import load_params, value
 from hiro.robot import ARM_JOINTS, FINGERS
@@ -120,6 +120,7 @@ class ControlModel:
         self._T_root = None                  # ᵂT of the tool root when the tick computed it (rigid tools)
         self._root_joint = self.tool.root.getParentJoint()
         self.g = np.zeros(self.ndof)
+        self.gram_inv = None                 # (D_toolᵀ D_tool)⁻¹ of the last update (None: singular)
         self.R_wb = np.eye(3)
         self.p_wb = np.zeros(3)
         self.fk_residual = 0.0
@@ -204,6 +205,11 @@ class ControlModel:
         self.g[:] = sk.getGravityForces()
         np.negative(S.T @ tsk.getGravityForces(), out=self.Q_grav)
         self.dqF = dq[self.fidx]                                # (n, 3) the held fingers' joint velocities
+        D = self.D_tool
+        try:                                                    # (D_toolᵀ D_tool)⁻¹: v_tool and the distribution
+            self.gram_inv = inv(D.T @ D)
+        except np.linalg.LinAlgError:
+            self.gram_inv = None
         self._v_stale = True                                    # v_tool: formed when first asked for
         self._S = S
 
@@ -215,7 +221,8 @@ class ControlModel:
             Jcf_qd = np.matmul(self.Jc, self.dqF[..., None]).ravel()
             D = self.D_tool
             DT = D.T
-            self._v_tool[:] = solve(DT @ D, DT @ Jcf_qd)
+            Gi = self.gram_inv
+            self._v_tool[:] = Gi @ (DT @ Jcf_qd) if Gi is not None else solve(DT @ D, DT @ Jcf_qd)
             self._v_stale = False
         return self._v_tool
 
