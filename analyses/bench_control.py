@@ -119,6 +119,12 @@ def run(args) -> dict:
     solvers = [s.strip() for s in args.solvers.split(",") if s.strip()]
     from hiro.control.qp import check_solver, solver_available
 
+    from hiro.control.qp import SOLVERS
+    from hiro.errors import HiroInputError
+
+    for s in solvers:
+        if s not in SOLVERS:
+            raise HiroInputError(f"--solvers: unknown QP solver {s!r}; use a comma list of {', '.join(SOLVERS)}")
     res, every = {}, {}
     for s in solvers:
         check_solver(s)
