@@ -119,6 +119,8 @@ class ControlModel:
         self._v_stale = False
         self._T_root = None                  # ᵂT of the tool root when the tick computed it (rigid tools)
         self._root_joint = self.tool.root.getParentJoint()
+        J0 = self.tool.root.getWorldJacobian(np.zeros(3))
+        self._root_orthogonal = J0.shape == (6, 6) and bool(np.abs(J0.T @ J0 - np.eye(6)).max() < 1e-12)
         self.g = np.zeros(self.ndof)
         self.gram_inv = None                 # (D_toolᵀ D_tool)⁻¹ of the last update (None: singular)
         self.R_wb = np.eye(3)
@@ -197,7 +199,10 @@ class ControlModel:
         A, S = self._A, self._Sb
         A[0:3, 3:6] = R_wb
         A[3:6, 0:3] = R_wb
-        S[:6, :6] = solve(self._root_jacobian(), A)
+        J_root = self._root_jacobian()
+        # J_root⁻¹ A: the free joint's world Jacobian is orthogonal (checked at construction), so its
+        # inverse is its transpose
+        S[:6, :6] = J_root.T @ A if self._root_orthogonal else solve(J_root, A)
         Jt, tsk = self._Jt, tool.skel
         for i, (body, off) in enumerate(self._contact_pts):
             Jt[i] = tsk.getLinearJacobian(body, off, WORLD)
