@@ -544,29 +544,10 @@ class Replay:
         Windows as in the module docstring; at most ``max_seconds`` of simulated time (evenly
         chosen windows) to bound the cost on long logs.
         """
-        idx = {"held": d.held, "fit": d.fit, "all": np.concatenate([d.fit, d.held])}[part]
-        t_lo, t_hi = d.t[idx[0]], d.t[idx[-1]]
-        ft = d.full_t
-        sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
-        if len(sel) < 3:
+        windows = forward_windows(d, part, max_seconds=max_seconds)
+        if not windows:
             return np.zeros(0), np.zeros((0, len(self.joints)))
-        # contiguous pieces of the full series in this span (or in this part's blocks)
-        span = d.masks[part] if d.masks and part in d.masks else (ft >= t_lo) & (ft <= t_hi)
-        pieces = [(a, b) for a, b in _runs(span) if b - a > 2]
-        pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
-        win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
-        windows = []
-        for a, b in pieces:
-            if win is None:
-                windows.append((a, b))
-            else:
-                windows += [(s, min(s + win, b)) for s in range(a, b - 2, win)]
-        budget = int(max_seconds / d.dt)
-        total = sum(b - a for a, b in windows)
-        if total > budget and len(windows) > 1:
-            keep = max(1, int(len(windows) * budget / total))
-            pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
-            windows = [windows[i] for i in pick]
+        ft = d.full_t
         world = dart.simulation.World()
         world.setTimeStep(d.dt)
         world.setGravity(np.asarray(self.setup.gravity, float))
@@ -610,6 +591,39 @@ class Replay:
             sk.getDof(i).setCoulombFriction(0.0)
         world.removeSkeleton(sk)
         return np.asarray(ts), np.asarray(errs).reshape(-1, len(self.joints))
+
+
+def forward_windows(d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> list[tuple[int, int]]:
+    """The forward-simulation windows ``[(a, b)]`` (indices into ``d.full_t``) of ``part``
+    (``"held"``, ``"fit"`` or ``"all"``): the part's blocks (or its time span) cut at gaps in time;
+    for an actuated log further cut into :data:`WINDOW_S` windows; at most ``max_seconds`` of
+    simulated time (evenly chosen windows). Each window is simulated from its own measured start
+    (row ``a``) and scored on rows ``a+1 .. b-1``. Any other simulator scored "on the same blocks"
+    (``analyses/bam_reference.py``) uses these windows."""
+    idx = {"held": d.held, "fit": d.fit, "all": np.concatenate([d.fit, d.held])}[part]
+    t_lo, t_hi = d.t[idx[0]], d.t[idx[-1]]
+    ft = d.full_t
+    sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
+    if len(sel) < 3:
+        return []
+    # contiguous pieces of the full series in this span (or in this part's blocks)
+    span = d.masks[part] if d.masks and part in d.masks else (ft >= t_lo) & (ft <= t_hi)
+    pieces = [(a, b) for a, b in _runs(span) if b - a > 2]
+    pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
+    win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
+    windows = []
+    for a, b in pieces:
+        if win is None:
+            windows.append((a, b))
+        else:
+            windows += [(s, min(s + win, b)) for s in range(a, b - 2, win)]
+    budget = int(max_seconds / d.dt)
+    total = sum(b - a for a, b in windows)
+    if total > budget and len(windows) > 1:
+        keep = max(1, int(len(windows) * budget / total))
+        pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
+        windows = [windows[i] for i in pick]
+    return windows
 
 
 def _subtree(body) -> list:
