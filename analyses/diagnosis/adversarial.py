@@ -174,9 +174,12 @@ def _coloured(rng, n: int, dt: float, rms: float, shape=()) -> np.ndarray:
 
 
 def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: bool = False,
-                     n_effects: int | None = None, outside: bool | None = None) -> Case:
+                     n_effects: int | None = None, outside: bool | None = None, bus_delay: bool = False) -> Case:
     """Draw a case from ``seed`` (module docstring); ``outside``: force (or forbid) an effect
-    outside the vocabulary; ``clean``: the perturbed plant with no effect (false-positive test)."""
+    outside the vocabulary; ``clean``: the perturbed plant with no effect (false-positive test);
+    ``bus_delay``: the one hidden effect is a delay (or lead) of every joint's logged torque by the
+    same ``d`` (the whole actuator bus: ``time_delay`` at ``all``), drawn after the others so that
+    the other draws of a seed are unchanged."""
     rng = np.random.default_rng(50_000 + seed)
     setup = setups[int(rng.integers(len(setups)))]
     modify = _perturbation(rng, setup)
@@ -188,6 +191,8 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
         if out_of_vocab:
             k = 1
         case.hidden = _draw(rng, setup, base, k, OUTSIDE if out_of_vocab else VOCABULARY)
+    if bus_delay and not clean:
+        case.hidden = [_bus_delay(rng, setup, base)]
     plant = _plant(rng, setup, case.hidden, base.joints, modify)
     log = _clean(setup, duration, seed, plant) if case.hidden else base
     dt = float(log.t[1] - log.t[0])
@@ -198,11 +203,12 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
             log.tau[h.where] = h.params["gain"] * log.tau[h.where]
         elif h.effect == "time_delay":
             m = int(round(abs(h.params["d"]) / dt))
-            tau = log.tau[h.where]
-            if h.params["d"] > 0:  # logged torque acts d later: τ_log(t) = τ(t + d)
-                log.tau[h.where] = np.concatenate([tau[m:], np.full(m, tau[-1])])
-            else:  # a lead: τ_log(t) = τ(t − |d|)
-                log.tau[h.where] = np.concatenate([np.full(m, tau[0]), tau[:-m]])
+            for j in (log.joints if h.where == "all" else [h.where]):
+                tau = log.tau[j]
+                if h.params["d"] > 0:  # logged torque acts d later: τ_log(t) = τ(t + d)
+                    log.tau[j] = np.concatenate([tau[m:], np.full(m, tau[-1])])
+                else:  # a lead: τ_log(t) = τ(t − |d|)
+                    log.tau[j] = np.concatenate([np.full(m, tau[0]), tau[:-m]])
     if any(h.effect == "time_delay" for h in case.hidden):
         m = max(int(round(abs(h.params["d"]) / dt)) for h in case.hidden if h.effect == "time_delay")
         log = log.segment(log.t[m], log.t[-1 - m])
@@ -219,6 +225,19 @@ def draw_adversarial(seed: int, *, duration: float = 6.0, setups=SETUPS, clean: 
     case.log = log
     case.info = {"encoder_resolution_rad": res, "inertia_tol": INERTIA_TOL, "length_tol": LENGTH_TOL}
     return case
+
+
+def _bus_delay(rng, setup: str, base: Log) -> Hidden:
+    """A delay (or lead) of every joint's logged torque: ``d`` such that the joint where it shows
+    most has the drawn signal-to-noise ratio, at least 3 samples, at most the cap."""
+    snr = float(rng.uniform(*SNR_RANGE))
+    dt = float(base.t[1] - base.t[0])
+    d = min(snr * tau_noise(j, setup) / max(float(np.sqrt(np.mean(np.gradient(base.tau[j], base.t) ** 2))), 1e-12)
+            for j in base.joints if np.any(base.tau[j] != 0))
+    m = int(np.clip(round(d / dt), 3, int(CAPS["time_delay"] / dt)))
+    acting = [j for j in base.joints if np.any(base.tau[j] != 0)]
+    where = acting[0] if len(acting) == 1 else "all"  # one actuated joint: "all" is that joint
+    return Hidden("time_delay", where, {"d": float(rng.choice([-1.0, 1.0])) * m * dt})
 
 
 def _draw(rng, setup, base, k, pool) -> list[Hidden]:

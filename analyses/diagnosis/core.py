@@ -889,7 +889,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
     ctx.screen_cols, ctx.screen_sensors = screen, screen_s
     progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
-    cands: list[Candidate] = [c for c in cheap if c.cols[0] in screen]
+    cands: list[Candidate] = [c for c in cheap if any(int(j) in screen for j in c.cols)]
     for etype in LIBRARY:
         if not etype.expensive:
             continue
