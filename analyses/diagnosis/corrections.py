@@ -18,6 +18,13 @@ Fields (``n`` = number of model DOFs, in the skeleton's DOF order ``joints``):
 ``f_bias``, ``f_scale``  sensor -> bias [N] (3,), gain: ``F_meas = bias + scale F_true``
 ``extra_terms``        callables ``(Data) -> (m, n)``: extra joint torque the model needs [N·m]
 ``load_terms``         ``(joint index, μ)``: friction ``μ |τ_model| s(q̇)`` on the model's own load
+``rotor``              joint -> ``{"k": N·m/rad, "gap": rad}``: a **two-mass joint** in the forward
+                       simulation (:meth:`Replay.forward`): the joint's ``armature`` (rotor inertia
+                       ``J``) is not rigidly on the link but coupled through ``τ_c(x)``,
+                       ``x = θ_rotor − q``: ``k x`` (transmission compliance, ``gap`` 0) or the dead
+                       zone ``k dz(x, gap/2)``, ``dz(x, h) = sign(x) max(|x| − h, 0)`` (backlash; ``k``
+                       the contact stiffness); the joint's Coulomb friction and damping act on the
+                       rotor (the gearbox). Inverse dynamics keeps the static position-sensor form.
 =====================  ==================================================================
 """
 
@@ -45,6 +52,7 @@ class Corrections:
     f_scale: dict = field(default_factory=dict)
     extra_terms: list = field(default_factory=list)
     load_terms: list = field(default_factory=list)
+    rotor: dict = field(default_factory=dict)
 
     def __post_init__(self):
         n = len(self.joints)
@@ -59,14 +67,21 @@ class Corrections:
     def index(self, joint: str) -> int:
         return self.joints.index(joint)
 
+    def two_mass(self, joint: str) -> bool:
+        """Is ``joint`` a two-mass joint (a ``rotor`` entry and a rotor inertia to couple)?"""
+        return joint in self.rotor and self.armature.get(joint, 0.0) > 0
+
     def apply_to_skeleton(self, sk) -> None:
         """The corrections that are DART model changes: rotor inertia, damping, link inertia."""
         from hiro.analyses.diagnosis.effects import scale_body
         from hiro.model import get_armature, set_armature
 
         for j, a in self.armature.items():
-            set_armature(sk, j, get_armature(sk, j) + a)
+            if not self.two_mass(j):  # a two-mass joint's rotor is simulated beside the skeleton
+                set_armature(sk, j, get_armature(sk, j) + a)
         for j, c in self.damping.items():
+            if self.two_mass(j):
+                continue  # on the rotor side
             dof = sk.getDof(j)
             dof.setDampingCoefficient(dof.getDampingCoefficient() + c)
         for link, f in self.mass_scale.items():

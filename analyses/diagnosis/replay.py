@@ -564,6 +564,48 @@ class Replay:
         return out
 
     # -- forward simulation ------------------------------------------------------------------
+    def _rotors(self) -> list[tuple]:
+        """The two-mass joints (``corrections.rotor``): ``(j, J, k, gap, c_contact, f_c, c_v)``."""
+        out = []
+        for name, spec in self.corr.rotor.items():
+            if not self.corr.two_mass(name):
+                continue
+            j = self.joints.index(name)
+            J = float(self.corr.armature[name])
+            k = float(spec["k"])
+            c_contact = 2.0 * ROTOR_ZETA * math.sqrt(k * J)
+            out.append((j, J, k, float(spec.get("gap", 0.0)), c_contact, float(self.coulomb[j]),
+                        float(self.corr.damping.get(name, 0.0))))
+        return out
+
+    def _link_torque(self, qtrue: np.ndarray, d: Data, a: int) -> list[tuple[float, float]]:
+        """Per two-mass joint ``(τ, τ̇)`` [N·m, N·m/s] that the link alone needs at row ``a`` (inverse
+        dynamics of the skeleton, which holds no rotor inertia there), τ̇ by a central difference."""
+        sk = self.skel
+        full_ddq = d.ddq if len(d.ddq) == len(d.full_t) else np.zeros_like(d.full_q)
+        rows = [max(a - 1, 0), a, min(a + 1, len(d.full_t) - 1)]
+        tau = []
+        q0, v0 = np.asarray(sk.getPositions()), np.asarray(sk.getVelocities())
+        for k in rows:
+            sk.setPositions(qtrue[k]); sk.setVelocities(d.full_dq[k]); sk.setAccelerations(full_ddq[k])
+            sk.computeInverseDynamics(False, True, False)
+            tau.append(np.asarray(sk.getForces()).copy())
+        sk.setPositions(q0); sk.setVelocities(v0)
+        span = max((rows[2] - rows[0]) * d.dt, 1e-12)
+        return [(float(tau[1][j]), float((tau[2][j] - tau[0][j]) / span)) for j, *_ in self._rotors()]
+
+    def _substeps(self, rot: list[tuple], dt: float) -> int:
+        """Sub-steps per log step so that the stiffest coupling's mode is resolved
+        (``ω dt_sub ≤`` :data:`ROTOR_OMEGA_DT`, ``ω² = k (1/J + 1/M_jj)``)."""
+        if not rot:
+            return 1
+        sk = self.skel
+        w = 0.0
+        for j, J, k, *_ in rot:
+            m = max(float(sk.getMassMatrix()[j, j]), 1e-12)
+            w = max(w, math.sqrt(k * (1.0 / J + 1.0 / m)))
+        return int(min(MAX_SUBSTEPS, max(1, math.ceil(w * dt / ROTOR_OMEGA_DT))))
+
     def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> tuple[np.ndarray, np.ndarray]:
         """Forward replay over the held-out (or fit) time span; returns (t (m,), error (m, n_dof) [rad]).
 
@@ -574,21 +616,29 @@ class Replay:
         if not windows:
             return np.zeros(0), np.zeros((0, len(self.joints)))
         ft = d.full_t
+        rot = self._rotors()
+        nsub = self._substeps(rot, d.dt)
         world = dart.simulation.World()
-        world.setTimeStep(d.dt)
+        world.setTimeStep(d.dt / nsub)
         world.setGravity(np.asarray(self.setup.gravity, float))
         sk = self.skel
         world.addSkeleton(sk)
+        on_rotor = {r[0] for r in rot}
         for i, c in enumerate(self.coulomb):
-            if c > 0:
+            if c > 0 and i not in on_rotor:  # a two-mass joint's friction is on its rotor
                 sk.getDof(i).setCoulombFriction(float(c))
         ts, errs = [], []
         zero = np.zeros(3)
         Ft = self.true_F(d.full_F)
         qtrue = self.true_q(d.full_q, d.full_tau)
         tau_full = self.true_tau(d, d.full_t, d.full_tau, _sg(d.full_tau, d.dt, 1) if self.tau_delay.any() else 0.0)
+        th = np.zeros(len(rot)); thd = np.zeros(len(rot))
         for a, b in windows:
             sk.setPositions(qtrue[a]); sk.setVelocities(d.full_dq[a])
+            if rot:
+                link = self._link_torque(qtrue, d, a)
+                for r, spec in enumerate(rot):
+                    th[r], thd[r] = _rotor_start(spec, qtrue[a], d.full_dq[a], link[r])
             for k in range(a, b):
                 if k > a:
                     ts.append(ft[k]); errs.append(sk.getPositions() - qtrue[k])
@@ -608,11 +658,23 @@ class Replay:
                     v = np.asarray(sk.getVelocities())
                     for j, mu in self.load_terms:
                         tau[j] -= mu * load[j] * smooth_sign(v[j])
-                sk.setForces(tau)
-                for s, v in Ft.items():
-                    body, R = self.app[s]
-                    body.setExtForce(-(R @ v[k]), zero, True, True)
-                world.step()
+                motor = np.array([tau_full[k, r[0]] for r in rot])
+                for r, row_ in enumerate(rot):
+                    tau[row_[0]] -= motor[r]  # the motor drives the rotor, the link feels the coupling
+                for _ in range(nsub):
+                    f = tau
+                    if rot:
+                        f = tau.copy()
+                        q_l, v_l = np.asarray(sk.getPositions()), np.asarray(sk.getVelocities())
+                        for r, (j, J, kk, gap, c_c, f_c, c_v) in enumerate(rot):
+                            tc = _coupling(th[r] - q_l[j], thd[r] - v_l[j], kk, gap, c_c)
+                            f[j] += tc
+                            th[r], thd[r] = _rotor_step(th[r], thd[r], motor[r] - tc, J, f_c, c_v, d.dt / nsub)
+                    sk.setForces(f)
+                    for s, v in Ft.items():
+                        body, R = self.app[s]
+                        body.setExtForce(-(R @ v[k]), zero, True, True)
+                    world.step()
         for i in range(len(self.coulomb)):
             sk.getDof(i).setCoulombFriction(0.0)
         world.removeSkeleton(sk)
@@ -650,6 +712,54 @@ def forward_windows(d: Data, part: str = "held", *, max_seconds: float = MAX_FOR
         pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
         windows = [windows[i] for i in pick]
     return windows
+
+
+#: Damping of a two-mass coupling as a fraction of its critical damping (assumed: a lightly damped
+#: gear mesh; without it a simulated backlash contact rattles forever).
+ROTOR_ZETA = 0.05
+#: Resolution of the stiffest coupling mode per simulation sub-step [rad] (ω dt_sub).
+ROTOR_OMEGA_DT = 0.05
+MAX_SUBSTEPS = 64
+
+
+def _coupling(x: float, xd: float, k: float, gap: float, c: float) -> float:
+    """Torque of a rotor on its link [N·m] at deflection ``x = θ − q`` [rad] and rate ``xd``:
+    ``k x + c ẋ`` (compliance), or inside a backlash gap ``|x| ≤ gap/2`` nothing and beyond it
+    ``k (x ∓ gap/2) + c ẋ`` (the dead zone ``k dz(x, gap/2)``, damped only in contact)."""
+    h = 0.5 * gap
+    if h > 0:
+        if abs(x) <= h:
+            return 0.0
+        x = x - math.copysign(h, x)
+    return k * x + c * xd
+
+
+def _rotor_start(spec: tuple, q: np.ndarray, dq: np.ndarray, link: tuple[float, float]) -> tuple[float, float]:
+    """The rotor's state at a window's start from the link's measured motion: the coupling torque
+    is what the link alone needs, ``τ_c = τ_ID,link(q̂, q̇̂, q̈̂)`` (``link`` = (τ_c, τ̇_c)), so the
+    deflection is ``x = τ_c/k``, its rate ``τ̇_c/k`` (compliance); with backlash the rotor is taken
+    in contact on the side the link needs, ``x = ±gap/2 + τ_c/k``, or in the middle of the gap
+    when the link needs less than the rotor's friction."""
+    j, J, k, gap, _c, f_c, c_v = spec
+    tc, dtc = link
+    x, xd = tc / k, dtc / k
+    if gap > 0:
+        if abs(tc) <= f_c:
+            x, xd = 0.0, 0.0
+        else:
+            x += math.copysign(0.5 * gap, tc)
+    return float(q[j] + x), float(dq[j] + xd)
+
+
+def _rotor_step(th: float, thd: float, torque: float, J: float, f_c: float, c_v: float, h: float):
+    """One step of the rotor ``J θ̈ = torque − c_v θ̇ − friction`` [rad, rad/s]: Coulomb friction
+    ``f_c`` holds it when it can stop it within the step (the torque that would stop it, clipped
+    to ``±f_c``), semi-implicit Euler."""
+    net = torque - c_v * thd
+    stop = J * thd / h + net
+    fr = -math.copysign(min(abs(stop), f_c), stop) if f_c > 0 else 0.0
+    thd = thd + (net + fr) / J * h
+    return th + thd * h, thd
 
 
 def _subtree(body) -> list:

@@ -8,6 +8,11 @@ import numpy as np
 from hiro.analyses.diagnosis.effects.base import MAX_Q_ERROR, _QSensor, _onecol
 
 
+#: Stiffness of the gear contact beyond a backlash gap in the forward simulation [N·m/rad]
+#: (assumed: stiff against the link's gravity stiffness; the replay sub-steps to resolve it).
+CONTACT_STIFFNESS = 200.0
+
+
 class Backlash(_QSensor):
     name, param_names = "backlash", ("b",)
 
@@ -27,3 +32,6 @@ class Backlash(_QSensor):
     def apply(self, corr, where, p, data):
         j = corr.index(where)
         corr.q_terms.append(lambda q, tau: _onecol(q.shape, j, 0.5 * p["b"] * np.tanh(tau[:, j] / p["tau_eps"])))
+        # in the forward simulation: a dead zone of width b between the rotor (the joint's armature)
+        # and the link, with a stiff contact beyond it
+        corr.rotor[where] = {"k": CONTACT_STIFFNESS, "gap": p["b"]}

@@ -29,3 +29,5 @@ class Compliance(_QSensor):
     def apply(self, corr, where, p, data):
         j = corr.index(where)
         corr.q_terms.append(lambda q, tau: _onecol(q.shape, j, tau[:, j] / p["k"]))
+        # in the forward simulation: a two-mass joint, the rotor (the joint's armature) on a spring k
+        corr.rotor[where] = {"k": p["k"], "gap": 0.0}
