@@ -75,3 +75,64 @@ def test_a_delay_of_the_whole_actuator_bus_is_named_once():
     assert [c.where for c in delays] == ["all"], (seed, h.params, d.names())
     assert delays[0].params["d"] == pytest.approx(h.params["d"], rel=0.2), (seed, h.params, delays[0].params)
     assert sc["exact"], (seed, sc)
+
+
+# ---- backlash and compliance as a two-mass joint in the forward simulation ------------------------
+
+def _forward_rms(case, causes, part="held", sim_dt=None):
+    from hiro.analyses.diagnosis.corrections import corrections_for
+    from hiro.analyses.diagnosis.replay import Replay, prepare, resolve_model
+
+    setup = resolve_model(case.log)
+    data = prepare(case.log, ["servo"])
+    rp = Replay(setup, [], corrections_for(setup, [], causes, data))
+    t, e = rp.forward(data, part, sim_dt=sim_dt)
+    return float(np.sqrt(np.mean(e ** 2)))
+
+
+@pytest.mark.parametrize("effect, value, ratio", [("transmission_compliance", {"k": 0.8}, 0.3),
+                                                  ("backlash", {"b": 0.05, "tau_eps": 0.01}, 0.6)])
+def test_two_mass_replay_follows_a_dart_two_body_plant(effect, value, ratio):
+    """The replay's two-mass joint (a rotor beside the skeleton, sub-stepped, started from the
+    link's inverse dynamics) against the plant of ``swing.py`` (an extra DART body and joint with a
+    spring or a dead zone, stepped at 0.25 ms, perturbed, quantised), with the plant's own values:
+    the held-out blocks are predicted better than by the rigid joint with the same rotor inertia
+    and friction (measured: compliance 0.0039 against 0.016 rad, backlash 0.0060 against 0.0117 rad:
+    the replay's contact is softer than the plant's and its friction law differs), within 7 mrad RMS."""
+    from hiro.analyses.diagnosis.swing import draw_swing
+
+    fix = {"f_c": 0.01, "c": 0.004, **({"k": value["k"]} if "k" in value else {"b": value["b"]})}
+    case = draw_swing(3, effect, fix=fix)
+    h = {x.effect: x.params for x in case.hidden}
+    rigid = [(e, "servo", h[e]) for e in ("armature", "coulomb_friction", "viscous_friction")]
+    e_rigid = _forward_rms(case, rigid)
+    e_two = _forward_rms(case, rigid + [(effect, "servo", value)])
+    assert e_two < ratio * e_rigid and e_two < 0.007, (effect, e_two, e_rigid)
+
+
+def test_compliance_of_a_two_mass_swing_is_named():
+    """A free swing of a DART two-body plant whose transmission is a spring (k drawn in 0.4-1.5
+    N m/rad): the compliance is named with the rotor, Coulomb and viscous friction, k within 25 %
+    and the rotor inertia within 10 % (they are fitted on the forward simulation)."""
+    from hiro.analyses.diagnosis.swing import draw_swing
+
+    seed = draw_seed(2)
+    print(f"two-mass compliance seed {seed}")
+    case = draw_swing(seed, "transmission_compliance")
+    h = {x.effect: x.params for x in case.hidden}
+    d = diagnose(case.log, keep_series=False)
+    p = {c.effect: c.params for c in d.causes}
+    assert set(p) == {"armature", "coulomb_friction", "viscous_friction", "transmission_compliance"}, (seed, d.names())
+    assert p["transmission_compliance"]["k"] == pytest.approx(h["transmission_compliance"]["k"], rel=0.25), (seed, p, h)
+    assert p["armature"]["I_a"] == pytest.approx(h["armature"]["I_a"], rel=0.10), (seed, p, h)
+
+
+def test_a_rigid_swing_names_no_two_mass_joint():
+    """The same plant with a rigid transmission: neither backlash nor compliance (the two-mass
+    forms must beat the rigid joint fitted alike, at the same simulation step, on held-out blocks)."""
+    from hiro.analyses.diagnosis.swing import draw_swing
+
+    seed = draw_seed(1)
+    print(f"rigid swing seed {seed}")
+    d = diagnose(draw_swing(seed, None).log, keep_series=False)
+    assert not {e for e, _ in d.names()} & {"backlash", "transmission_compliance"}, (seed, d.names())

@@ -42,17 +42,17 @@ MAX_SUBSETS = 400
 #: effects that can act in a passive forward simulation (not sensor/timing models of inputs)
 PASSIVE_EFFECTS = ("coulomb_friction", "viscous_friction", "armature", "torque_offset", "encoder_offset",
                    "stribeck_friction", "friction_asymmetry", "position_dependent_friction",
-                   "position_dependent_torque", "cogging_torque")
+                   "position_dependent_torque", "cogging_torque", "backlash", "transmission_compliance")
 
 
 def forward_error(setup: Setup, sensors, data: Data, causes: list[tuple[str, str, dict]], part: str,
-                  series: bool = False):
+                  series: bool = False, sim_dt: float | None = None):
     """``(E, n)``: summed squared forward-simulation error [rad²] over ``part`` and its sample count
     (``series``: also the error itself, (n, n_dof), and its time stamps)."""
     from hiro.analyses.diagnosis.corrections import corrections_for
 
     rp = Replay(setup, sensors, corrections_for(setup, sensors, causes, data))
-    t, e = rp.forward(data, part)
+    t, e = rp.forward(data, part, sim_dt=sim_dt)
     bad = len(e) == 0 or not np.isfinite(e).all()
     E = float("inf") if bad else float(np.sum(e * e))
     return (E, max(1, len(e)), t, e) if series else (E, max(1, len(e)))
@@ -86,7 +86,35 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
     """Output-error selection (module docstring). ``id_candidates``: the inverse-dynamics candidates;
     ``id_fit_set(cands) -> [params] | None``: their joint least-squares parameters on the fit rows
     (``None`` when one is implausible). Returns ``([{effect, where, params, evidence}], alternatives)``,
-    the alternatives being the sets the data do not tell apart from the kept one (:func:`_decide`)."""
+    the alternatives being the sets the data do not tell apart from the kept one (:func:`_decide`).
+
+    The two-mass forms (:data:`DYNAMIC`: backlash, compliance) have their parameters fitted on the
+    forward simulation of the fit part (:func:`_dynamic`), which can fit that part better than any
+    rigid set without predicting better: the selection is run without them and with them, and the
+    answer with them is kept only when its held-out error is lower by ``min_reduction``."""
+    kw = dict(bic_margin=bic_margin, min_reduction=min_reduction, max_causes=max_causes, families=families,
+              verbose=verbose)
+    rigid = _select(setup, sensors, data, id_candidates, id_fit_set, ctx, with_dynamic=False, **kw)
+    if not any(c.effect in DYNAMIC for c in id_candidates):
+        return rigid
+    dyn = _select(setup, sensors, data, id_candidates, id_fit_set, ctx, with_dynamic=True, **kw)
+    if not any(c["effect"] in DYNAMIC for c in dyn[0]):
+        return rigid
+
+    def held(res):  # both at the same fine step: the two-mass forms are sub-stepped, which alone helps
+        e, n = forward_error(setup, sensors, data, [(c["effect"], c["where"], c["params"]) for c in res[0]], "held",
+                             sim_dt=COMPARE_DT)
+        return math.sqrt(e / n)
+
+    h_r, h_d = held(rigid), held(dyn)
+    if verbose:
+        progress(f"  two-mass forms: held-out {h_d:.5f} rad against {h_r:.5f} without them", True)
+    return dyn if h_d < (1 - min_reduction) * h_r else rigid
+
+
+def _select(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, ctx, *, with_dynamic: bool,
+            bic_margin: float, min_reduction: float, max_causes: int, families: dict,
+            verbose: bool = False) -> tuple[list[dict], list[dict]]:
     def family(e):
         return next((f for f, m in families.items() if e in m), e)
 
@@ -98,19 +126,23 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
     # one candidate per (effect, place); for a grid hyper-parameter keep the best single ID fit
     pool: dict[tuple[str, str], object] = {}
     for c in id_candidates:
-        if c.effect not in PASSIVE_EFFECTS:
+        if c.effect not in PASSIVE_EFFECTS or (c.effect in DYNAMIC and not with_dynamic):
             continue
         key = (c.effect, c.where)
         if key not in pool or _id_rss(id_fit_set, c) < _id_rss(id_fit_set, pool[key]):
             pool[key] = c
     pool_l = list(pool.values())
+    if with_dynamic:
+        id_fit_set, pool_l = _dynamic(setup, sensors, data, pool, pool_l, id_fit_set, err, verbose, min_reduction)
     e0_fit, n_fit = err([], "fit")
     e0_ho, n_ho = err([], "held")
     kmax = min(max_causes, MAX_SUBSET)
 
     def valid(sub):
         keys = [(family(c.effect), c.where) for c in sub]
-        return len(set(keys)) == len(keys)
+        # a two-mass joint needs its rotor: backlash / compliance only beside an armature there
+        rotors = {c.where for c in sub if c.effect == "armature"}
+        return len(set(keys)) == len(keys) and all(c.where in rotors for c in sub if c.effect in DYNAMIC)
 
     def evaluate(sub):
         ps = id_fit_set(list(sub))
@@ -138,18 +170,30 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
         best, alternatives = _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose)
     else:  # greedy forward with joint least-squares re-estimation
         chosen: list = []
-        for _ in range(max_causes):
+        by_place = {(c.effect, c.where): c for c in pool_l}
+
+        def bundle(c):
+            """``c`` and, for a two-mass candidate, the rotor and friction it was fitted with."""
+            if c.effect not in DYNAMIC:
+                return [c]
+            extra = [by_place[(e, c.where)] for e in ("armature", "coulomb_friction", "viscous_friction")
+                     if (e, c.where) in by_place]
+            return [x for x in extra if x not in chosen and (family(x.effect), x.where) not in
+                    {(family(y.effect), y.where) for y in chosen}] + [c]
+
+        while len(chosen) < max_causes:
             step = None
             for c in pool_l:
-                if c in chosen or not valid(chosen + [c]):
+                add = bundle(c)
+                if c in chosen or len(chosen) + len(add) > max_causes or not valid(chosen + add):
                     continue
-                res = evaluate(chosen + [c])
+                res = evaluate(chosen + add)
                 if res is not None and res[0] < best[0] - bic_margin and (step is None or res[0] < step[0][0]):
-                    step = (res, c)
+                    step = (res, add)
             if step is None:
                 break
             best = step[0][:2]
-            chosen.append(step[1])
+            chosen.extend(step[1])
     chosen_cs = [list(c) for c in best[1]]
     sub_by_key = {(c.effect, c.where): c for c in pool_l}
     if verbose:
@@ -189,6 +233,120 @@ def select_passive(setup: Setup, sensors, data: Data, id_candidates: list, id_fi
               "heldout_reduction": 1 - math.sqrt(e_all / e_wo)}
         out.append({"effect": c[0], "where": c[1], "params": c[2], "evidence": ev})
     return out, (alternatives if chosen_cs else [])
+
+
+#: Simulation step [s] of the held-out comparison with and without the two-mass forms (DART's
+#: friction at a servo log's 5 ms misses a free swing by a few mrad over a 0.5 s block; the two-mass
+#: forms are sub-stepped, and must not win by that alone).
+COMPARE_DT = 1e-3
+#: Effects whose passive form is dynamic (a two-mass joint in the forward simulation): their one
+#: parameter is found on the forward-simulation error, not by the inverse dynamics' static form.
+DYNAMIC = ("backlash", "transmission_compliance")
+#: Ranges of the dynamic parameters: backlash gap b [rad], compliance k [N·m/rad] (the upper
+#: end is about what the forward simulation's sub-steps resolve against a servo's rotor); starting
+#: values of the least-squares fit, and its budget of forward simulations per start.
+BACKLASH_RANGE = (1e-3, 0.3)
+COMPLIANCE_RANGE = (0.01, 100.0)
+DYNAMIC_STARTS = {"k": (1.0,), "b": (0.03,)}
+DYNAMIC_NFEV = 12
+
+
+def _dynamic(setup, sensors, data, pool, pool_l, id_fit_set, err, verbose, min_reduction=0.05):
+    """The dynamic candidates' parameters on the forward-simulation error of the fit part: the
+    dynamic parameter (backlash gap, compliance) together with the joint's rotor inertia, Coulomb
+    and viscous friction (the inverse dynamics' static form cannot see a two-mass joint, and
+    biases them), by bounded least squares (``scipy.optimize.least_squares``, log scale for the
+    inertia and the dynamic parameter) from the inverse-dynamics values and :data:`DYNAMIC_STARTS`
+    starting values of the dynamic parameter. Returns a fitting function that puts these values in
+    for every set holding the dynamic candidate (the set's other causes from the inverse dynamics)
+    and the pool without the dynamic candidates that have no armature to couple."""
+    from scipy.optimize import least_squares
+
+    fixed: dict[tuple[str, str], dict[str, dict]] = {}  # dynamic candidate -> effect -> params
+    keep = []
+    for c in pool_l:
+        if c.effect not in DYNAMIC:
+            keep.append(c)
+            continue
+        base = [pool[(e, c.where)] for e in ("armature", "coulomb_friction", "viscous_friction") if (e, c.where) in pool]
+        if not base or base[0].effect != "armature":
+            continue
+        ps = id_fit_set(base)
+        if ps is None:
+            continue
+        names = [b.effect for b in base]
+        tau_eps = float(c.hyper.get("tau_eps", 0.01))
+        key = "k" if c.effect == "transmission_compliance" else "b"
+        lo_p, hi_p = (COMPLIANCE_RANGE if key == "k" else BACKLASH_RANGE)
+
+        def unpack(x, names=names, key=key, tau_eps=tau_eps):
+            out = {"armature": {"I_a": float(math.exp(x[0]))}}
+            for i, e in enumerate(names[1:], start=1):
+                out[e] = {"f_c": float(x[i])} if e == "coulomb_friction" else {"c": float(x[i])}
+            p = float(math.exp(x[-1]))
+            out["dyn"] = {"k": p} if key == "k" else {"b": p, "tau_eps": tau_eps}
+            return out
+
+        def resid(x, c=c, unpack=unpack):
+            u = unpack(x)
+            cs = [(e, c.where, p) for e, p in u.items() if e != "dyn"] + [(c.effect, c.where, u["dyn"])]
+            _, _, _, e = forward_error(setup, sensors, data, cs, "fit", series=True, sim_dt=COMPARE_DT)
+            return e[:, 0] if len(e) and np.isfinite(e).all() else np.full(max(1, len(e)), 1.0)
+
+        J0 = max(ps[0]["I_a"], 1e-9)
+        x_id = [math.log(J0)] + [float(list(p.values())[0]) for p in ps[1:]]
+        lb = [math.log(J0 / 10)] + [0.0] * (len(ps) - 1) + [math.log(lo_p)]
+        ub = [math.log(J0 * 10)] + [np.inf] * (len(ps) - 1) + [math.log(hi_p)]
+        best = None
+        for p0 in DYNAMIC_STARTS[key]:
+            x0 = np.clip(np.array(x_id + [math.log(p0)]), np.array(lb) + 1e-9, np.where(np.isfinite(ub), ub, 1e300) - 1e-9)
+            sol = least_squares(resid, x0, bounds=(lb, ub), diff_step=1e-3, max_nfev=DYNAMIC_NFEV)
+            if best is None or sol.cost < best.cost:
+                best = sol
+        u = unpack(best.x)
+        # nested test: the same rotor and friction fitted alike but rigid; the two-mass form is a
+        # candidate only when it predicts the held-out part better than that by min_reduction
+        def resid_rigid(x, c=c, unpack=unpack):
+            v = unpack(np.r_[x, 0.0])
+            cs = [(e, c.where, p) for e, p in v.items() if e != "dyn"]
+            _, _, _, e = forward_error(setup, sensors, data, cs, "fit", series=True, sim_dt=COMPARE_DT)
+            return e[:, 0] if len(e) and np.isfinite(e).all() else np.full(max(1, len(e)), 1.0)
+
+        rig = least_squares(resid_rigid, best.x[:-1], bounds=(lb[:-1], ub[:-1]), diff_step=1e-3, max_nfev=DYNAMIC_NFEV)
+        v = unpack(np.r_[rig.x, 0.0])
+        rigid_cs = [(e, c.where, p) for e, p in v.items() if e != "dyn"]
+        dyn_cs = [(e, c.where, p) for e, p in u.items() if e != "dyn"] + [(c.effect, c.where, u["dyn"])]
+        h_r, n_r = forward_error(setup, sensors, data, rigid_cs, "held", sim_dt=COMPARE_DT)
+        h_d, n_d = forward_error(setup, sensors, data, dyn_cs, "held", sim_dt=COMPARE_DT)
+        gain = 1 - math.sqrt(h_d / n_d) / math.sqrt(h_r / n_r) if h_r > 0 else 0.0
+        if verbose:
+            progress(f"  {c.effect} at {c.where}: forward-simulation fit {u}; held-out gain over the same "
+                     f"fit rigid {100 * gain:.1f} %", True)
+        if gain < min_reduction:
+            continue
+        fixed[(c.effect, c.where)] = u
+        keep.append(c)
+
+    def fit_set(sub, rss: bool = False):
+        dyn = [c for c in sub if (c.effect, c.where) in fixed]
+        if not dyn:
+            return id_fit_set(sub, rss=True) if rss else id_fit_set(sub)
+        if rss:
+            return 0.0  # one dynamic candidate per place: nothing to rank
+        rest = [c for c in sub if (c.effect, c.where) not in fixed]
+        ps = id_fit_set(rest) if rest else []
+        if ps is None:
+            return None
+        it = iter(ps)
+        out = [fixed[(c.effect, c.where)]["dyn"] if (c.effect, c.where) in fixed else next(it) for c in sub]
+        for d in dyn:  # the joint's rotor and friction as they were fitted with the dynamic form
+            u = fixed[(d.effect, d.where)]
+            for i, c in enumerate(sub):
+                if c.where == d.where and c.effect in u:
+                    out[i] = dict(u[c.effect])
+        return out
+
+    return fit_set, keep
 
 
 def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose):

@@ -606,18 +606,20 @@ class Replay:
             w = max(w, math.sqrt(k * (1.0 / J + 1.0 / m)))
         return int(min(MAX_SUBSTEPS, max(1, math.ceil(w * dt / ROTOR_OMEGA_DT))))
 
-    def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> tuple[np.ndarray, np.ndarray]:
+    def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S,
+                sim_dt: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Forward replay over the held-out (or fit) time span; returns (t (m,), error (m, n_dof) [rad]).
 
         Windows as in the module docstring; at most ``max_seconds`` of simulated time (evenly
-        chosen windows) to bound the cost on long logs.
+        chosen windows) to bound the cost on long logs. ``sim_dt`` [s]: the largest simulation step
+        (default the log's step; a two-mass joint is sub-stepped to resolve its coupling anyway).
         """
         windows = forward_windows(d, part, max_seconds=max_seconds)
         if not windows:
             return np.zeros(0), np.zeros((0, len(self.joints)))
         ft = d.full_t
         rot = self._rotors()
-        nsub = self._substeps(rot, d.dt)
+        nsub = max(self._substeps(rot, d.dt), int(math.ceil(d.dt / (sim_dt or d.dt) - 1e-9)))
         world = dart.simulation.World()
         world.setTimeStep(d.dt / nsub)
         world.setGravity(np.asarray(self.setup.gravity, float))
@@ -718,7 +720,7 @@ def forward_windows(d: Data, part: str = "held", *, max_seconds: float = MAX_FOR
 #: gear mesh; without it a simulated backlash contact rattles forever).
 ROTOR_ZETA = 0.05
 #: Resolution of the stiffest coupling mode per simulation sub-step [rad] (ω dt_sub).
-ROTOR_OMEGA_DT = 0.05
+ROTOR_OMEGA_DT = 0.1
 MAX_SUBSTEPS = 64
 
 

@@ -10,7 +10,7 @@ from hiro.analyses.diagnosis.effects.base import MAX_Q_ERROR, _QSensor, _onecol
 
 #: Stiffness of the gear contact beyond a backlash gap in the forward simulation [N·m/rad]
 #: (assumed: stiff against the link's gravity stiffness; the replay sub-steps to resolve it).
-CONTACT_STIFFNESS = 200.0
+CONTACT_STIFFNESS = 100.0
 
 
 class Backlash(_QSensor):
