@@ -248,7 +248,7 @@ DYNAMIC = ("backlash", "transmission_compliance")
 BACKLASH_RANGE = (1e-3, 0.3)
 COMPLIANCE_RANGE = (0.01, 100.0)
 DYNAMIC_STARTS = {"k": (1.0,), "b": (0.03,)}
-DYNAMIC_NFEV = 12
+DYNAMIC_NFEV = 8
 
 
 def _dynamic(setup, sensors, data, pool, pool_l, id_fit_set, err, verbose, min_reduction=0.05):
