@@ -21,7 +21,8 @@ estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter ap
 **Rows.** Only rows where every joint torque is known (not empty) and that lie in the sidecar
 ``segments`` (all rows when absent) are analysed; rows where every joint is at rest
 (``|q̇| <`` :data:`V_STILL` = 0.01 rad/s: static friction holds any torque there) are left out of
-the fits; at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
+the fits, and on a passive log so are the rows within half a filter window of a velocity reversal
+(:func:`_near_reversal`: the filter spreads the Coulomb friction's jump in q̈ there); at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
 a *fit* part and a *held-out* part with half of the moving rows each; a single **passive** log
 (a decaying free swing, where halves in time would put the large swings in one part and the small
 ones in the other) is instead split into alternating blocks of :data:`BLOCK_S` = 0.5 s, each
@@ -35,7 +36,10 @@ external forces; the residual is ``r = τ_meas − τ_ID``.
 **Forward simulation (replay b).** From the measured state ``(q̂, q̇̂)`` at a window start, ``World.step``
 with the measured torques (zero-order hold; zero where the actuator is off) and measured sensor
 forces; windows are the whole part when every analysed torque is zero (a passive swing), else
-:data:`WINDOW_S` long (an actuated robot drifts open loop). Error ``q_sim − q̂`` [rad].
+:data:`WINDOW_S` long (an actuated robot drifts open loop) (:func:`forward_windows`). Error
+``q_sim − q̂`` [rad]. A two-mass joint (``corrections.rotor``: compliance, backlash) integrates its
+rotor beside the skeleton (:func:`_coupling`, :func:`_rotor_step`, :func:`_rotor_start`), the world
+sub-stepped to resolve the coupling.
 
 **Sensor forces (replay c).** For each sensor, the joints on its own chain (ancestors of the sensor
 not shared with another sensor) give ``F_implied − F_meas = (J_ownᵀ R)⁺ r_own`` [N], the force
