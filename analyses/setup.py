@@ -60,7 +60,8 @@ class Setup:
 
 def hand_params(C: dict) -> HandParams:
     keys = ("mass", "K_arm", "B_arm", "K_grip", "B_grip", "K_rot", "B_rot", "K_pinch", "B_pinch")
-    return HandParams(**{k: float(value(C, f"operator.{k}")) for k in keys})
+    extra = {"fingertip_mass": float(value(C, "operator.fingertip_mass"))} if "operator.fingertip_mass" in C else {}
+    return HandParams(**{k: float(value(C, f"operator.{k}")) for k in keys}, **extra)
 
 
 def smooth_step(t: float, t0: float, t1: float) -> tuple[float, float]:
@@ -115,7 +116,7 @@ def build(tool: str, fingers=None, *, seed: int = 0, solver: str = "daqp", arm_q
     k = plant.k
     th0 = plant.tool_skel.getPositions()[6:].copy() if k else np.zeros(0)
     operator = Operator(hand_params(C), lambda t: Reference(p0, np.zeros(3), R0, th0, np.zeros(k)), p0)
-    plant.operator = operator
+    plant.set_operator(operator)
     model = ControlModel(tool, fs, params=P)
     cfg = ControllerConfig.from_params(P, C, use_arm_qp=arm_qp, solver=solver)
     fc = None

@@ -9,7 +9,9 @@ about ``press_force`` of the surface, then holds). A run at (K, D) **fails** whe
 * the surface force oscillates in the last ``window`` seconds with a peak-to-peak above
   ``osc_threshold`` × ``press_force`` (20 %; sustained: the second half of the window at least
   half the first), or
-* contact is lost during the hold (the surface force drops to zero), or
+* contact is lost in that window (the surface force drops to zero; a bounce during the press
+  transient before the window is not a failure: it is not the sustained vibration the protocol
+  is about), or
 * the fingers saturate (the distribution is infeasible on more than 5 % of the hold's ticks).
 
 K_max(D) is found by bisection on the K grid ``k_step`` (stable at K, unstable above assumed
@@ -18,6 +20,13 @@ b > K T/2 + B, i.e. K < 2 (b − B)/T, with T the period and b the device's own 
 working point along the surface normal, from the finger damping (controller K3 + the plant's
 viscous friction) through the closed chain: B_tool = D_toolᵀ J_CF⁻ᵀ diag(d) J_CF⁻¹ D_tool and
 b = 1 / (nᵀ D_p B_tool⁻¹ D_pᵀ n). The published figure: ≈ 6 kN/m for the real device [seed].
+
+The plant runs ``substeps`` (``[stiffness_sweep] substeps``, 10) DART steps per 1 ms period, the
+command held: a device integrated at the control period itself (N = 1) has no zero-order-hold
+energy leak, and its boundary is DART's integrator limit K < 4m/T² − 2(b + D)/T, which falls with
+D (the ``hiro stiffness`` of before, 56 kN/m at D = 0 down to none from D = 30). Beside each row
+the 1-DOF theory of :mod:`hiro.analyses.stiffness_theory` at the model's projected masses and
+dampings (:func:`~hiro.analyses.stiffness_theory.loop_from_model`), with the same N.
 """
 
 from __future__ import annotations
@@ -33,6 +42,7 @@ from hiro.errors import HiroInputError
 from hiro.params import load_params, value
 from hiro.sim.environment import PenaltySurface
 from hiro.sim.operator import Reference
+from hiro.sim.plant import PlantOptions
 
 HOLD_START = 0.5
 
@@ -47,8 +57,8 @@ class Trial:
 
 
 def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float = 0.6, press_force: float = 1.0,
-          osc_threshold: float = 0.2, params=None, control=None) -> Trial:
-    e = build("knife", fingers, params=params, control=control)
+          osc_threshold: float = 0.2, params=None, control=None, substeps: int = 1, logs: dict | None = None) -> Trial:
+    e = build("knife", fingers, params=params, control=control, plant_options=PlantOptions(substeps=substeps))
     m = e.model
     C = e.control
     link, off = m.spec.working_point
@@ -79,6 +89,8 @@ def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float =
         force_log[k] = surf.F_world[2]
         feas[k] = e.controller.rec.feasible
     t = np.arange(steps) * e.plant.dt
+    if logs is not None:
+        logs.update(t=t, depth=depth_log, force=force_log, feasible=feas)
     hold = t >= HOLD_START
     win = t >= duration - window
     f = force_log[win]
@@ -86,7 +98,7 @@ def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float =
     ptp1, ptp2 = float(np.ptp(f[:half])), float(np.ptp(f[half:]))
     if not np.all(np.isfinite(depth_log)):
         return Trial(K, D, False, "diverged", float("nan"))
-    if np.any(depth_log[hold] <= 0):
+    if np.any(depth_log[win] <= 0):
         return Trial(K, D, False, "contact lost", ptp2)
     if ptp2 > osc_threshold * press_force and ptp2 >= 0.5 * ptp1:
         return Trial(K, D, False, "sustained oscillation", ptp2)
@@ -119,9 +131,12 @@ def device_damping(fingers, params=None, control=None) -> float:
 
 
 def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, fingers=None, duration: float = 1.5,
-          progress=None, params=None, control=None) -> dict:
+          progress=None, params=None, control=None, substeps: int | None = None, theory: bool = True) -> dict:
     P = params if params is not None else load_params()
     C = control if control is not None else load_control_params()
+    N = int(value(C, "stiffness_sweep.substeps")) if substeps is None else int(substeps)
+    if N < 1:
+        raise HiroInputError(f"--substeps must be >= 1, got {N}")
     ks = float(value(C, "stiffness_sweep.k_step")) if k_step is None else float(k_step)
     km = float(value(C, "stiffness_sweep.k_max")) if k_max is None else float(k_max)
     if not (ks > 0 and km > ks):
@@ -132,6 +147,10 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
     fs = choose_fingers("knife", fingers, P)
     dt = float(value(P, "control.period"))
     b = device_damping(fs, P, C)
+    loop = numbers = None
+    if theory:
+        from hiro.analyses.stiffness_theory import k_max as theory_k_max, loop_from_model
+        loop, numbers = loop_from_model(fs, P, C, substeps=N)
     rows, trials = [], []
     n_grid = int(km // ks)
     for i, D in enumerate(dampings):
@@ -139,7 +158,7 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
         last = {}
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            tr = trial(mid * ks, D, fs, duration=duration, params=P, control=C)
+            tr = trial(mid * ks, D, fs, duration=duration, params=P, control=C, substeps=N)
             trials.append(tr)
             last[mid] = tr
             if tr.stable:
@@ -147,22 +166,39 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
             else:
                 hi = mid
         reason = last[hi].reason if hi in last else f"stable up to k_max = {km:g} N/m"
-        rows.append({"D": D, "K_max": lo * ks, "first_unstable_K": hi * ks if hi <= n_grid else None,
-                     "reason": reason, "passivity_K_max": max(0.0, 2.0 * (b - D) / dt)})
+        row = {"D": D, "K_max": lo * ks, "first_unstable_K": hi * ks if hi <= n_grid else None,
+               "reason": reason, "passivity_K_max": max(0.0, 2.0 * (b - D) / dt)}
+        if loop is not None:
+            row["theory_K_max"] = theory_k_max(loop, D, k_hi=km)
+        rows.append(row)
         if progress is not None:
             progress(i + 1, len(dampings))
-    return {"tool": "knife", "fingers": fs, "k_step": ks, "k_max": km, "period_s": dt, "device_damping_b": b,
+    th = None
+    if loop is not None:
+        th = {"model": "analyses/stiffness_theory.py, 1-DOF along the surface normal at the blade tip",
+              "loop": dict(loop.__dict__), "projected": numbers}
+    return {"tool": "knife", "fingers": fs, "k_step": ks, "k_max": km, "period_s": dt, "substeps": N,
+            "device_damping_b": b, "theory": th,
             "published_max_stiffness": float(value(P, "experiment.max_displayable_stiffness")),
             "rows": rows, "trials": [tr.__dict__ for tr in trials]}
 
 
 def format_table(res: dict) -> str:
     lines = [f"displayable stiffness, knife held by {', '.join(res['fingers'])}; K step {res['k_step']:g} N/m, "
-             f"T = {res['period_s'] * 1e3:g} ms, device damping b = {res['device_damping_b']:.3g} N s/m",
-             f"{'D [N s/m]':>10} {'K_max [N/m]':>12} {'first unstable':>15} {'passivity 2(b-D)/T':>19}  reason"]
+             f"T = {res['period_s'] * 1e3:g} ms, plant sub-steps {res.get('substeps', 1)}, "
+             f"device damping b = {res['device_damping_b']:.3g} N s/m",
+             f"{'D [N s/m]':>10} {'K_max [N/m]':>12} {'first unstable':>15} {'1-DOF theory':>13} "
+             f"{'passivity 2(b-D)/T':>19}  reason"]
     for r in res["rows"]:
         fu = f"{r['first_unstable_K']:.0f}" if r["first_unstable_K"] is not None else "-"
-        lines.append(f"{r['D']:10.1f} {r['K_max']:12.0f} {fu:>15} {r['passivity_K_max']:19.0f}  {r['reason']}")
+        th = f"{r['theory_K_max']:.0f}" if r.get("theory_K_max") is not None else "-"
+        lines.append(f"{r['D']:10.1f} {r['K_max']:12.0f} {fu:>15} {th:>13} {r['passivity_K_max']:19.0f}  {r['reason']}")
+    if res.get("theory"):
+        L, pr = res["theory"]["loop"], res["theory"]["projected"]
+        lines.append(f"theory (eigenvalues of the 1 kHz loop, analyses/stiffness_theory.py): m_f {L['m_f'] * 1e3:.1f} g "
+                     f"(fingers), m_t {L['m_t'] * 1e3:.1f} g (knife {pr['m_knife'] * 1e3:.1f} g + fingertips "
+                     f"{pr['m_fingertips'] * 1e3:.2f} g), b_plant {L['b_p']:.2f}, K3 {L['c_s']:.2f} N s/m, "
+                     f"hand {L['m_h'] * 1e3:.1f} g behind {L['K_g']:.0f} N/m, {L['substeps']} sub-steps")
     lines.append(f"published (real device, participants): about {res['published_max_stiffness']:.0f} N/m [seed]")
     return "\n".join(lines)
 
@@ -175,6 +211,8 @@ def plot(res: dict, path) -> None:
     D = [r["D"] for r in res["rows"]]
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(D, [r["K_max"] for r in res["rows"]], "o-", label="simulated K_max")
+    if all(r.get("theory_K_max") is not None for r in res["rows"]):
+        ax.plot(D, [r["theory_K_max"] for r in res["rows"]], "s-.", label="1-DOF theory (eigenvalues)")
     ax.plot(D, [r["passivity_K_max"] for r in res["rows"]], "--", label="passivity 2(b − D)/T")
     ax.axhline(res["published_max_stiffness"], color="k", ls=":", label="≈ 6 kN/m reported")
     ax.set_xlabel("virtual damping D [N s/m]"); ax.set_ylabel("max displayable K [N/m]"); ax.legend()

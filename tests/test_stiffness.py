@@ -1,30 +1,55 @@
-"""The displayable-stiffness sweep: a finite boundary exists; how it moves with damping."""
+"""The displayable-stiffness sweep: a finite boundary that rises with damping, in agreement with the
+1-DOF sampled-wall theory; the plant integrated at the control period shows the integrator's
+falling boundary instead (the theory predicts both)."""
 
 import pytest
 
-from hiro.analyses.stiffness import sweep
+from hiro.analyses.stiffness import sweep, trial
+from hiro.analyses.stiffness_theory import k_max as theory_k_max, loop_from_model
 
 FINGERS = {"thumb": "contact_1", "index": "contact_2", "ring": "contact_3"}
+FACTOR = 1.5     # sim vs 1-DOF theory, D = 5 and 10 N s/m (measured 0.97 and 0.92 at 1 kN/m steps)
 
 
-def test_sweep_finds_a_finite_boundary_and_its_trend_with_damping():
-    res = sweep([0.0, 10.0], k_step=10000.0, k_max=160000.0, fingers=FINGERS, duration=1.2)
+@pytest.fixture(scope="module")
+def res():
+    return sweep([0.0, 5.0, 10.0], k_step=5000.0, k_max=35000.0, fingers=FINGERS, duration=1.2, substeps=10)
+
+
+def test_sweep_finds_a_finite_boundary_that_rises_with_damping(res):
     rows = {r["D"]: r for r in res["rows"]}
-    print("K_max by D:", {d: r["K_max"] for d, r in rows.items()}, "b =", res["device_damping_b"])
-    r0 = rows[0.0]
-    assert 0 < r0["K_max"] < 160000.0 and r0["first_unstable_K"] == r0["K_max"] + 10000.0
-    assert r0["reason"] in ("sustained oscillation", "contact lost", "finger forces saturate")
-    # in this simulation the virtual damping lowers the boundary, as the sampled-wall passivity
-    # bound b > KT/2 + B predicts (the paper's Fig. 21 reports the opposite trend, see README)
-    assert rows[10.0]["K_max"] < r0["K_max"]
+    print("K_max by D:", {d: r["K_max"] for d, r in rows.items()},
+          "theory:", {d: round(r["theory_K_max"]) for d, r in rows.items()})
+    for r in rows.values():      # finite: an unstable K was found on the grid, just above K_max
+        assert r["first_unstable_K"] == r["K_max"] + 5000.0
+        assert r["reason"] in ("sustained oscillation", "contact lost", "finger forces saturate")
+    assert rows[0.0]["K_max"] < rows[5.0]["K_max"] < rows[10.0]["K_max"]
     assert rows[10.0]["passivity_K_max"] == pytest.approx(max(0.0, 2 * (res["device_damping_b"] - 10.0) / 1e-3))
-    # stable below, unstable at the first unstable K
     t = {(tr["K"], tr["D"]): tr for tr in res["trials"]}
-    assert t[(r0["first_unstable_K"], 0.0)]["stable"] is False
+    assert t[(rows[5.0]["first_unstable_K"], 5.0)]["stable"] is False
+
+
+def test_sweep_agrees_with_the_1dof_theory(res):
+    for r in res["rows"]:
+        if r["D"] == 0.0:
+            continue    # D = 0 rests on K3's few N s/m alone: sim below 5 kN/m, theory 2.4 kN/m
+        th = r["theory_K_max"]
+        assert th / FACTOR - res["k_step"] <= r["K_max"] <= th * FACTOR, (r["D"], r["K_max"], th)
+
+
+def test_plant_stepped_at_the_period_shows_the_integrator_limit():
+    # N = 1: the theory's K_max ≈ 4m/T² − 2(b + D)/T (falling with D) brackets the sim's boundary
+    p, _ = loop_from_model(FINGERS, substeps=1)
+    th5, th15 = theory_k_max(p, 5.0, 2e5), theory_k_max(p, 15.0, 2e5)
+    assert th15 < th5 - 15000          # falls about 2/T per N s/m
+    assert trial(0.8 * th5, 5.0, FINGERS, duration=1.2, substeps=1).stable
+    assert not trial(1.25 * th5, 5.0, FINGERS, duration=1.2, substeps=1).stable
 
 
 def test_bad_sweep_parameters(hiro_cli):
     r = hiro_cli("stiffness", "--k-step", "-1", "--quiet")
     assert r.returncode == 2 and "--k-step" in r.stderr
-    r = hiro_cli("stiffness", "--tool", "tweezers", "--quiet")
+    r = hiro_cli("stiffness", "--tool", "scalpel", "--quiet")
     assert r.returncode == 2 and "--tool" in r.stderr
+    r = hiro_cli("stiffness", "--substeps", "0", "--quiet")
+    assert r.returncode == 2 and "--substeps" in r.stderr

@@ -2,8 +2,10 @@
 
 For D = 0, 5, ... (the 5 N·s/m step of the paper) up to ``--damping-max``, the largest virtual
 stiffness K the force controller displays on the knife without sustained oscillation or loss of
-contact (bisection on a ``--k-step`` grid), beside the passivity bound K < 2(b − D)/T and the
-≈ 6 kN/m reported for the real device (see :mod:`hiro.analyses.stiffness`).
+contact (bisection on a ``--k-step`` grid), beside the 1-DOF sampled-wall theory's K_max(D)
+(eigenvalues of the 1 kHz loop, :mod:`hiro.analyses.stiffness_theory`), the passivity bound
+K < 2(b − D)/T and the ≈ 6 kN/m reported for the real device (see :mod:`hiro.analyses.stiffness`).
+The plant runs ``--substeps`` DART steps per period (default 10).
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.tool != "knife":
         raise HiroInputError(f"--tool {args.tool}: the stiffness sweep is set up for the knife only")
+    if args.substeps is not None and args.substeps < 1:
+        raise HiroInputError(f"--substeps must be >= 1, got {args.substeps}")
     from hiro.control.controller import load_control_params
 
     C = load_control_params()
@@ -34,7 +38,8 @@ def _run(args: argparse.Namespace) -> int:
     n = int(dmax // args.damping_step) + 1
     dampings = [i * args.damping_step for i in range(n)]
     res = sweep(dampings, k_step=args.k_step, k_max=args.k_max, fingers=args.fingers,
-                duration=args.trial_duration, progress=None if args.quiet else Progress("stiffness"))
+                duration=args.trial_duration, substeps=args.substeps,
+                progress=None if args.quiet else Progress("stiffness"))
     if report is not None:
         from hiro.report_folder import write_report_folder
 
@@ -62,6 +67,8 @@ def register(sub) -> None:
     p.add_argument("--damping-step", type=float, default=5.0, metavar="Ns/m", help="D step (default 5, the paper's)")
     p.add_argument("--k-step", type=float, default=None, metavar="N/m", help="K grid step (default params/control.toml)")
     p.add_argument("--k-max", type=float, default=None, metavar="N/m", help="largest K tried")
+    p.add_argument("--substeps", type=int, default=None, metavar="N",
+                   help="plant sub-steps per 1 ms period (default 10, params/control.toml; 1: the plant of hiro simulate)")
     p.add_argument("--trial-duration", type=float, default=1.5, metavar="S", help="simulated seconds per (K, D) trial")
     p.add_argument("--report", default=None, metavar="DIR", help="write stiffness.png, stiffness.json, stiffness.txt into DIR")
     p.add_argument("--force", action="store_true", help="overwrite an existing report")

@@ -14,6 +14,10 @@ and, for a tool with joints (the tweezers' hinge), a pinch impedance on each joi
 
     τ_g = K_p (θ_r − θ) + B_p (θ̇_r − θ̇)                                                [N·m]
 
+The operator's fingertips (``fingertip_mass`` [kg]) move with the grip: the plant adds their mass
+to the tool's grip body (:meth:`hiro.sim.plant.SimPlant.set_operator`); K_g, B_g are then the
+fingertips' pad-and-finger impedance to the hand (Hajian & Howe 1997 measured a fingertip as a
+4-9 g mass with 1-4 N·s/m and 60-550 N/m to the hand, rising with grip force [recollection]).
 The force the operator **feels** is the tool's force on the hand, −F_g (and −τ_g on the pinch).
 The hand mass is integrated semi-implicitly with the plant's step. The parameters are
 placeholders (``params/control.toml`` ``[operator]``, ``assumed``): the order of magnitude of
@@ -39,6 +43,7 @@ class HandParams:
     B_rot: float      # [N m s/rad]
     K_pinch: float    # [N m/rad]
     B_pinch: float    # [N m s/rad]
+    fingertip_mass: float = 0.0   # [kg] the fingertips holding the grip, moving rigidly with it
 
 
 @dataclass
