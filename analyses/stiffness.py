@@ -40,11 +40,12 @@ from hiro.analyses.setup import build, choose_fingers
 from hiro.control.controller import load_control_params
 from hiro.errors import HiroInputError
 from hiro.params import load_params, value
-from hiro.sim.environment import PenaltySurface
+from hiro.sim.environment import ElasticObject, PenaltySurface
 from hiro.sim.operator import Reference
 from hiro.sim.plant import PlantOptions
 
 HOLD_START = 0.5
+TOOLS = ("knife", "tweezers")
 
 
 @dataclass
@@ -57,26 +58,13 @@ class Trial:
 
 
 def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float = 0.6, press_force: float = 1.0,
-          osc_threshold: float = 0.2, params=None, control=None, substeps: int = 1, logs: dict | None = None) -> Trial:
-    e = build("knife", fingers, params=params, control=control, plant_options=PlantOptions(substeps=substeps))
-    m = e.model
-    C = e.control
-    link, off = m.spec.working_point
-    tip0 = m.point_world(link, off)
-    gap = float(value(C, "knife_press.surface_below_tip"))
-    surf = PenaltySurface(tip0 - np.array([0, 0, gap]), K, D, 0.0, link=link, offset=off)
-    e.controller.scene = surf
-    K_arm = e.operator.p.K_arm
-    depth = gap + press_force / K_arm + (press_force / K if K > 0 else 0.0)
-    p0, R0 = e.p0, e.R0
-
-    def ref(t):
-        s = min(1.0, t / 0.3)
-        w = 0.5 * (1 - math.cos(math.pi * s))
-        dw = 0.5 * math.pi / 0.3 * math.sin(math.pi * s) if t < 0.3 else 0.0
-        return Reference(p0 - np.array([0, 0, depth * w]), np.array([0, 0, -depth * dw]), R0, np.zeros(0), np.zeros(0))
-
-    e.operator.reference = ref
+          osc_threshold: float = 0.2, params=None, control=None, substeps: int = 1, logs: dict | None = None,
+          tool: str = "knife") -> Trial:
+    """One (K, D) run: the operator presses (knife) or pinches (tweezers) with about ``press_force``
+    [N] and holds; judged on the last ``window`` seconds (module docstring)."""
+    e = build(tool, fingers, params=params, control=control, plant_options=PlantOptions(substeps=substeps))
+    env, probe = (_knife_setup if tool == "knife" else _tweezers_setup)(e, K, D, press_force)
+    e.controller.scene = env
     steps = int(round(duration / e.plant.dt))
     depth_log = np.zeros(steps)
     force_log = np.zeros(steps)
@@ -85,8 +73,7 @@ def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float =
         r = e.plant.read()
         cmd = e.controller.tick(r)
         e.plant.apply(cmd)
-        depth_log[k] = surf.depth
-        force_log[k] = surf.F_world[2]
+        depth_log[k], force_log[k] = probe()
         feas[k] = e.controller.rec.feasible
     t = np.arange(steps) * e.plant.dt
     if logs is not None:
@@ -107,31 +94,98 @@ def trial(K: float, D: float, fingers, *, duration: float = 1.5, window: float =
     return Trial(K, D, True, "stable", ptp2)
 
 
-def device_damping(fingers, params=None, control=None) -> float:
-    """b [N·s/m]: the device's own damping at the knife's working point along the surface normal
-    (module docstring), at the nominal pose."""
+def _ramp(t: float) -> tuple[float, float]:
+    """The press reference's half-cosine over the first 0.3 s: share and its rate [1/s]."""
+    s = min(1.0, t / 0.3)
+    return 0.5 * (1 - math.cos(math.pi * s)), (0.5 * math.pi / 0.3 * math.sin(math.pi * s) if t < 0.3 else 0.0)
+
+
+def _knife_setup(e, K, D, press_force):
+    """The surface ``knife_press.surface_below_tip`` below the blade tip; the hand's reference goes
+    down far enough to press with ``press_force`` through the arm spring."""
+    m, C = e.model, e.control
+    link, off = m.spec.working_point
+    tip0 = m.point_world(link, off)
+    gap = float(value(C, "knife_press.surface_below_tip"))
+    surf = PenaltySurface(tip0 - np.array([0, 0, gap]), K, D, 0.0, link=link, offset=off)
+    depth = gap + press_force / e.operator.p.K_arm + (press_force / K if K > 0 else 0.0)
+    p0, R0 = e.p0, e.R0
+
+    def ref(t):
+        w, dw = _ramp(t)
+        return Reference(p0 - np.array([0, 0, depth * w]), np.array([0, 0, -depth * dw]), R0, np.zeros(0), np.zeros(0))
+
+    e.operator.reference = ref
+    return surf, lambda: (surf.depth, surf.F_world[2])
+
+
+def _tweezers_setup(e, K, D, press_force):
+    """An elastic object ``stiffness_sweep.tweezers_clearance`` narrower than the nominal tip gap;
+    the pinch reference closes the hinge by the angle to touch it plus the pinch spring's share of
+    squeezing it with ``press_force`` (gap rate per hinge rate from the model, ds/dθ)."""
+    m, C = e.model, e.control
+    r = e.plant.read()
+    m.update(r.q, r.dq)                               # the model at the start state (for ds/dθ)
+    (l1, o1), (l2, o2) = m.spec.tips["tip_1"], m.spec.tips["tip_2"]
+    gap0 = float(np.linalg.norm(m.point_world(l1, o1) - m.point_world(l2, o2)))
+    clear = float(value(C, "stiffness_sweep.tweezers_clearance"))
+    obj = ElasticObject(gap0 - clear, K, D, (l1, tuple(o1)), (l2, tuple(o2)))
+    dsdth = abs(float(_gap_direction(m)[6]))          # m/rad
+    th0 = e.plant.tool_skel.getPositions()[6:].copy()
+    K_p = e.operator.p.K_pinch
+    close = (clear + (press_force / K if K > 0 else 0.0)) / dsdth + press_force * dsdth / K_p
+    p0, R0 = e.p0, e.R0
+    sign = -1.0 if _gap_direction(m)[6] > 0 else 1.0   # the hinge direction that closes the gap
+
+    def ref(t):
+        w, dw = _ramp(t)
+        return Reference(p0, np.zeros(3), R0, th0 + sign * close * w, sign * close * dw * np.ones_like(th0))
+
+    e.operator.reference = ref
+    return obj, lambda: ((obj.width - obj.gap) if np.isfinite(obj.gap) else 0.0, obj.force)
+
+
+def _gap_direction(m) -> np.ndarray:
+    """d (6+k,): ṡ = dᵀ v_tool, the tweezers' tip-gap rate (the object's generalised force is F d)."""
+    (l1, o1), (l2, o2) = m.spec.tips["tip_1"], m.spec.tips["tip_2"]
+    u = m.point_world(l1, o1) - m.point_world(l2, o2)
+    u /= np.linalg.norm(u)
+    return (m.point_map(l1, o1) - m.point_map(l2, o2)).T @ u
+
+
+def env_direction(m, tool: str) -> np.ndarray:
+    """d (6+k,) of the environment's 1-DOF coordinate on v_tool: the blade tip's velocity along the
+    surface normal (world z) for the knife, the tip-gap rate for the tweezers."""
+    if tool == "knife":
+        link, off = m.spec.working_point
+        return m.point_map(link, off).T @ np.array([0.0, 0.0, 1.0])
+    return _gap_direction(m)
+
+
+def device_damping(fingers, params=None, control=None, tool: str = "knife") -> float:
+    """b [N·s/m]: the device's own damping along the environment's coordinate (the knife's blade
+    tip along the surface normal, the tweezers' tip gap; module docstring), at the nominal pose:
+    b = 1/(dᵀ B_tool⁻¹ d) with d = :func:`env_direction`."""
     from hiro.control.model import ControlModel
 
     P = params if params is not None else load_params()
     C = control if control is not None else load_control_params()
-    m = ControlModel("knife", fingers, params=P)
+    m = ControlModel(tool, fingers, params=P)
     m.update(m.q0, np.zeros(m.ndof))
-    d = float(value(C, "finger.K3")) + float(np.mean(value(P, "finger.damping")))
+    dj = float(value(C, "finger.K3")) + float(np.mean(value(P, "finger.damping")))
     n3 = 3 * m.n
     Jcf = np.zeros((n3, n3))
     for i in range(m.n):
         Jcf[3 * i:3 * i + 3, 3 * i:3 * i + 3] = m.Jc[i]
     A = np.linalg.solve(Jcf, m.D_tool)                      # q̇_F = J_CF⁻¹ D_tool v
-    B_tool = d * A.T @ A
-    link, off = m.spec.working_point
-    Dp = m.R_wb.T @ m.point_map(link, off)                  # Σ_b rows
-    nb = m.R_wb.T @ np.array([0.0, 0.0, 1.0])
-    mob = nb @ Dp @ np.linalg.solve(B_tool, Dp.T @ nb)
-    return float(1.0 / mob)
+    B_tool = dj * A.T @ A
+    d = env_direction(m, tool)
+    return float(1.0 / (d @ np.linalg.solve(B_tool, d)))
 
 
 def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, fingers=None, duration: float = 1.5,
-          progress=None, params=None, control=None, substeps: int | None = None, theory: bool = True) -> dict:
+          progress=None, params=None, control=None, substeps: int | None = None, theory: bool = True,
+          tool: str = "knife") -> dict:
     P = params if params is not None else load_params()
     C = control if control is not None else load_control_params()
     N = int(value(C, "stiffness_sweep.substeps")) if substeps is None else int(substeps)
@@ -144,13 +198,15 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
     dampings = [float(x) for x in dampings]
     if any(not (math.isfinite(x) and x >= 0) for x in dampings):
         raise HiroInputError(f"--damping values must be >= 0 N s/m, got {dampings}")
-    fs = choose_fingers("knife", fingers, P)
+    if tool not in TOOLS:
+        raise HiroInputError(f"--tool {tool}: the stiffness sweep knows {', '.join(TOOLS)}")
+    fs = choose_fingers(tool, fingers, P)
     dt = float(value(P, "control.period"))
-    b = device_damping(fs, P, C)
+    b = device_damping(fs, P, C, tool=tool)
     loop = numbers = None
     if theory:
         from hiro.analyses.stiffness_theory import k_max as theory_k_max, loop_from_model
-        loop, numbers = loop_from_model(fs, P, C, substeps=N)
+        loop, numbers = loop_from_model(fs, P, C, substeps=N, tool=tool)
     rows, trials = [], []
     n_grid = int(km // ks)
     for i, D in enumerate(dampings):
@@ -158,7 +214,7 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
         last = {}
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            tr = trial(mid * ks, D, fs, duration=duration, params=P, control=C, substeps=N)
+            tr = trial(mid * ks, D, fs, duration=duration, params=P, control=C, substeps=N, tool=tool)
             trials.append(tr)
             last[mid] = tr
             if tr.stable:
@@ -175,16 +231,17 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
             progress(i + 1, len(dampings))
     th = None
     if loop is not None:
-        th = {"model": "analyses/stiffness_theory.py, 1-DOF along the surface normal at the blade tip",
+        th = {"model": "analyses/stiffness_theory.py, 1-DOF along " + ("the surface normal at the blade tip" if tool == "knife"
+                                                                      else "the tips' gap"),
               "loop": dict(loop.__dict__), "projected": numbers}
-    return {"tool": "knife", "fingers": fs, "k_step": ks, "k_max": km, "period_s": dt, "substeps": N,
+    return {"tool": tool, "fingers": fs, "k_step": ks, "k_max": km, "period_s": dt, "substeps": N,
             "device_damping_b": b, "theory": th,
             "published_max_stiffness": float(value(P, "experiment.max_displayable_stiffness")),
             "rows": rows, "trials": [tr.__dict__ for tr in trials]}
 
 
 def format_table(res: dict) -> str:
-    lines = [f"displayable stiffness, knife held by {', '.join(res['fingers'])}; K step {res['k_step']:g} N/m, "
+    lines = [f"displayable stiffness, {res['tool']} held by {', '.join(res['fingers'])}; K step {res['k_step']:g} N/m, "
              f"T = {res['period_s'] * 1e3:g} ms, plant sub-steps {res.get('substeps', 1)}, "
              f"device damping b = {res['device_damping_b']:.3g} N s/m",
              f"{'D [N s/m]':>10} {'K_max [N/m]':>12} {'first unstable':>15} {'1-DOF theory':>13} "
@@ -196,7 +253,7 @@ def format_table(res: dict) -> str:
     if res.get("theory"):
         L, pr = res["theory"]["loop"], res["theory"]["projected"]
         lines.append(f"theory (eigenvalues of the 1 kHz loop, analyses/stiffness_theory.py): m_f {L['m_f'] * 1e3:.1f} g "
-                     f"(fingers), m_t {L['m_t'] * 1e3:.1f} g (knife {pr['m_knife'] * 1e3:.1f} g + fingertips "
+                     f"(fingers), m_t {L['m_t'] * 1e3:.1f} g ({res['tool']} {pr['m_knife'] * 1e3:.1f} g + fingertips "
                      f"{pr['m_fingertips'] * 1e3:.2f} g), b_plant {L['b_p']:.2f}, K3 {L['c_s']:.2f} N s/m, "
                      f"hand {L['m_h'] * 1e3:.1f} g behind {L['K_g']:.0f} N/m, {L['substeps']} sub-steps")
     lines.append(f"published (real device, participants): about {res['published_max_stiffness']:.0f} N/m [seed]")

@@ -1,6 +1,6 @@
 """The displayable stiffness of a sampled virtual wall, 1-DOF linear theory (eigenvalues of the
 discrete closed loop): K_max(B) for the HIRO force loop along the surface normal at the knife's
-working point.
+working point (or along the tweezers' tip gap).
 
 Model (all along the normal n, forces on the tool positive along n, x the working point's
 displacement from its equilibrium, linearised about the hold of ``hiro stiffness``)::
@@ -193,25 +193,32 @@ def with_substeps(p: Loop1D, n: int) -> Loop1D:
     return replace(p, substeps=int(n))
 
 
-def loop_from_model(fingers, params=None, control=None, substeps: int = 1, hand: bool = True) -> tuple[Loop1D, dict]:
-    """The 1-DOF loop of the knife at its nominal pose, reduced from the controller's DART model.
+def loop_from_model(fingers, params=None, control=None, substeps: int = 1, hand: bool = True,
+                    tool: str = "knife") -> tuple[Loop1D, dict]:
+    """The 1-DOF loop of the tool at its nominal pose, reduced from the controller's DART model.
 
-    The mode: the tool's acceleration under a unit force along the surface normal n at the
-    working point, φ = M⁻¹ D_pᵀ n scaled so that the point moves a unit along n (M the tool-space
+    The environment's coordinate s has ṡ = dᵀ v_tool (:func:`hiro.analyses.stiffness.env_direction`:
+    the blade tip along the surface normal n, d = D_pᵀ n; the tweezers' tip gap).
+    The mode: the tool's acceleration under a unit generalised force along d,
+    φ = M⁻¹ d scaled so that dᵀφ = 1 (M the tool-space
     inertia, the fingers' through the closed chain, Aᵀ M_F A with A = J_CF⁻¹ D_tool, plus the
     knife's Sᵀ M_tool S and the operator's fingertips at the grip). Every element is projected on
-    φ (Rayleigh): m = φᵀMφ = 1/(nᵀD_p M⁻¹ D_pᵀ n), b = φᵀBφ; the grip impedance acts on the grip
-    origin's translation g = φ[:3] (per unit tip motion), so the hand's mass, grip and arm
-    impedances enter scaled by |g|²; the operator's rotational damping B_rot by |φ[3:]|².
+    φ (Rayleigh): m = φᵀMφ = 1/(dᵀM⁻¹d), b = φᵀBφ; the grip impedance acts on the grip
+    origin's translation g = φ[:3] (per unit motion of s), so the hand's mass, grip and arm
+    impedances enter scaled by |g|²; the operator's rotational damping B_rot by |φ[3:6]|², its
+    pinch damping B_pinch (tweezers) by φ[6]². The grounded springs K_rot, K_pinch are left out
+    (a few hundred N/m along s at most, physical, not sampled).
     The arm is taken as rigid (it is position-held at 6 Hz and is far heavier). Returns the
     :class:`Loop1D` and the projected numbers (a dict, for the report)."""
     from hiro.control.controller import load_control_params
     from hiro.control.model import ControlModel
     from hiro.params import load_params, value
 
+    from hiro.analyses.stiffness import env_direction
+
     P = params if params is not None else load_params()
     C = control if control is not None else load_control_params()
-    m = ControlModel("knife", fingers, params=P)
+    m = ControlModel(tool, fingers, params=P)
     m.update(m.q0, np.zeros(m.ndof))
     Mrob = m.robot.getMassMatrix()
     n3 = 3 * m.n
@@ -225,12 +232,10 @@ def loop_from_model(fingers, params=None, control=None, substeps: int = 1, hand:
     S = m._S
     M_k = S.T @ m.tool.skel.getMassMatrix() @ S
     m_tip = float(value(C, "operator.fingertip_mass")) if hand and "operator.fingertip_mass" in C else 0.0
-    M_h = np.zeros_like(M_k)
-    M_h[:3, :3] = m_tip * np.eye(3)                    # the fingertips at the grip origin
-    link, off = m.spec.working_point
-    Dp = m.point_map(link, off)
-    nrm = np.array([0.0, 0.0, 1.0])
-    d = Dp.T @ nrm
+    root = m.tool.root                                 # the fingertips sit at the grip body's COM (as in the plant)
+    Dc = m.point_map(root.getName(), np.asarray(root.getLocalCOM(), float))
+    M_h = m_tip * Dc.T @ Dc
+    d = env_direction(m, tool)
     M = M_f + M_k + M_h
     phi = np.linalg.solve(M, d)
     phi /= d @ phi
@@ -239,7 +244,8 @@ def loop_from_model(fingers, params=None, control=None, substeps: int = 1, hand:
     AtA = A.T @ A
     d_plant = float(np.mean(value(P, "finger.damping")))
     K3 = float(value(C, "finger.K3"))
-    op = {k: float(value(C, f"operator.{k}")) for k in ("mass", "K_arm", "B_arm", "K_grip", "B_grip", "B_rot")}
+    op = {k: float(value(C, f"operator.{k}")) for k in ("mass", "K_arm", "B_arm", "K_grip", "B_grip", "B_rot", "B_pinch")}
+    p2 = float(phi[6:] @ phi[6:]) if phi.size > 6 else 0.0
     numbers = {"m_f": float(phi @ M_f @ phi), "m_t": float(phi @ (M_k + M_h) @ phi),
                "m_knife": float(phi @ M_k @ phi), "m_fingertips": float(phi @ M_h @ phi),
                "b_plant": d_plant * float(phi @ AtA @ phi), "c_K3": K3 * float(phi @ AtA @ phi),
@@ -248,8 +254,8 @@ def loop_from_model(fingers, params=None, control=None, substeps: int = 1, hand:
               K1=float(value(C, "finger.K1")), K2=float(value(C, "finger.K2")), T=float(value(P, "control.period")),
               substeps=int(substeps))
     if hand:
-        kw["b_p"] += op["B_rot"] * w2
+        kw["b_p"] += op["B_rot"] * w2 + op["B_pinch"] * p2
         kw.update(m_h=op["mass"] * g2, K_g=op["K_grip"] * g2, B_g=op["B_grip"] * g2,
                   K_a=op["K_arm"] * g2, B_a=op["B_arm"] * g2)
-        numbers.update({"b_rot": op["B_rot"] * w2, "m_hand": kw["m_h"], "K_grip": kw["K_g"], "B_grip": kw["B_g"]})
+        numbers.update({"b_rot": op["B_rot"] * w2, "b_pinch": op["B_pinch"] * p2, "m_hand": kw["m_h"], "K_grip": kw["K_g"], "B_grip": kw["B_g"]})
     return Loop1D(**kw), numbers

@@ -21,8 +21,9 @@ def _run(args: argparse.Namespace) -> int:
     from hiro.params import value
     from hiro.progress import Progress
 
-    if args.tool != "knife":
-        raise HiroInputError(f"--tool {args.tool}: the stiffness sweep is set up for the knife only")
+    from hiro.analyses.stiffness import TOOLS
+    if args.tool not in TOOLS:
+        raise HiroInputError(f"--tool {args.tool}: the stiffness sweep knows {', '.join(TOOLS)}")
     if args.substeps is not None and args.substeps < 1:
         raise HiroInputError(f"--substeps must be >= 1, got {args.substeps}")
     from hiro.control.controller import load_control_params
@@ -38,7 +39,7 @@ def _run(args: argparse.Namespace) -> int:
     n = int(dmax // args.damping_step) + 1
     dampings = [i * args.damping_step for i in range(n)]
     res = sweep(dampings, k_step=args.k_step, k_max=args.k_max, fingers=args.fingers,
-                duration=args.trial_duration, substeps=args.substeps,
+                duration=args.trial_duration, substeps=args.substeps, tool=args.tool,
                 progress=None if args.quiet else Progress("stiffness"))
     if report is not None:
         from hiro.report_folder import write_report_folder
@@ -61,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub) -> None:
     p = sub.add_parser("stiffness", help="displayable-stiffness sweep (Fig. 21 analogue)", description=__doc__,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--tool", default="knife", help="tool (knife)")
+    p.add_argument("--tool", default="knife", help="knife (the blade tip on a surface) or tweezers (an object between the tips)")
     p.add_argument("--fingers", default=None, help="finger set; default: hiro connect's choice")
     p.add_argument("--damping-max", type=float, default=None, metavar="Ns/m", help="largest D (default 50, params/control.toml)")
     p.add_argument("--damping-step", type=float, default=5.0, metavar="Ns/m", help="D step (default 5, the paper's)")
