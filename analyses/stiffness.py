@@ -225,7 +225,7 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
         row = {"D": D, "K_max": lo * ks, "first_unstable_K": hi * ks if hi <= n_grid else None,
                "reason": reason, "passivity_K_max": max(0.0, 2.0 * (b - D) / dt)}
         if loop is not None:
-            row["theory_K_max"] = theory_k_max(loop, D, k_hi=km)
+            row["theory_K_max"] = theory_k_max(loop, D, k_hi=max(4.0 * km, 4e5))
         rows.append(row)
         if progress is not None:
             progress(i + 1, len(dampings))

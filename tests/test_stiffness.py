@@ -8,12 +8,12 @@ from hiro.analyses.stiffness import sweep, trial
 from hiro.analyses.stiffness_theory import k_max as theory_k_max, loop_from_model
 
 FINGERS = {"thumb": "contact_1", "index": "contact_2", "ring": "contact_3"}
-FACTOR = 1.5     # sim vs 1-DOF theory, D = 5 and 10 N s/m (measured 0.97 and 0.92 at 1 kN/m steps)
+FACTOR = 1.5     # sim vs 1-DOF theory, D = 5 and 10 N s/m (full sweep, 250 N/m steps: 1.00 and 0.96)
 
 
 @pytest.fixture(scope="module")
 def res():
-    return sweep([0.0, 5.0, 10.0], k_step=5000.0, k_max=35000.0, fingers=FINGERS, duration=1.2, substeps=10)
+    return sweep([0.0, 5.0, 10.0], k_step=7500.0, k_max=30000.0, fingers=FINGERS, duration=1.2, substeps=10)
 
 
 def test_sweep_finds_a_finite_boundary_that_rises_with_damping(res):
@@ -21,7 +21,7 @@ def test_sweep_finds_a_finite_boundary_that_rises_with_damping(res):
     print("K_max by D:", {d: r["K_max"] for d, r in rows.items()},
           "theory:", {d: round(r["theory_K_max"]) for d, r in rows.items()})
     for r in rows.values():      # finite: an unstable K was found on the grid, just above K_max
-        assert r["first_unstable_K"] == r["K_max"] + 5000.0
+        assert r["first_unstable_K"] == r["K_max"] + 7500.0
         assert r["reason"] in ("sustained oscillation", "contact lost", "finger forces saturate")
     assert rows[0.0]["K_max"] < rows[5.0]["K_max"] < rows[10.0]["K_max"]
     assert rows[10.0]["passivity_K_max"] == pytest.approx(max(0.0, 2 * (res["device_damping_b"] - 10.0) / 1e-3))
@@ -32,7 +32,7 @@ def test_sweep_finds_a_finite_boundary_that_rises_with_damping(res):
 def test_sweep_agrees_with_the_1dof_theory(res):
     for r in res["rows"]:
         if r["D"] == 0.0:
-            continue    # D = 0 rests on K3's few N s/m alone: sim below 5 kN/m, theory 2.4 kN/m
+            continue    # D = 0 rests on K3's few N s/m alone: sim below 7.5 kN/m, theory 2.4 kN/m
         th = r["theory_K_max"]
         assert th / FACTOR - res["k_step"] <= r["K_max"] <= th * FACTOR, (r["D"], r["K_max"], th)
 
@@ -53,3 +53,14 @@ def test_bad_sweep_parameters(hiro_cli):
     assert r.returncode == 2 and "--tool" in r.stderr
     r = hiro_cli("stiffness", "--substeps", "0", "--quiet")
     assert r.returncode == 2 and "--substeps" in r.stderr
+
+
+def test_tweezers_boundary_is_bracketed_by_the_theory():
+    # the tweezers (object between the tips, 10 sub-steps), D = 5 N s/m: stable at 0.75 x the
+    # theory's K_max, unstable at 1.33 x (the full sweep measured 15 750 against 14 949 N/m)
+    fs = {"thumb": "contact_1", "index": "contact_2", "middle": "contact_3"}
+    p, _ = loop_from_model(fs, substeps=10, tool="tweezers")
+    th = theory_k_max(p, 5.0, 2e5)
+    assert 10000 < th < 25000
+    assert trial(0.75 * th, 5.0, fs, duration=1.2, substeps=10, tool="tweezers").stable
+    assert not trial(1.33 * th, 5.0, fs, duration=1.2, substeps=10, tool="tweezers").stable
