@@ -198,6 +198,9 @@ def sweep(dampings, *, k_step: float | None = None, k_max: float | None = None, 
     dampings = [float(x) for x in dampings]
     if any(not (math.isfinite(x) and x >= 0) for x in dampings):
         raise HiroInputError(f"--damping values must be >= 0 N s/m, got {dampings}")
+    if not (math.isfinite(duration) and 1.0 <= duration <= 60.0):
+        raise HiroInputError(f"--trial-duration must be between 1 and 60 s (the judged window is the last 0.6 s "
+                             f"after a 0.3 s press), got {duration}")
     if tool not in TOOLS:
         raise HiroInputError(f"--tool {tool}: the stiffness sweep knows {', '.join(TOOLS)}")
     fs = choose_fingers(tool, fingers, P)

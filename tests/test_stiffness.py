@@ -53,6 +53,8 @@ def test_bad_sweep_parameters(hiro_cli):
     assert r.returncode == 2 and "--tool" in r.stderr
     r = hiro_cli("stiffness", "--substeps", "0", "--quiet")
     assert r.returncode == 2 and "--substeps" in r.stderr
+    r = hiro_cli("stiffness", "--trial-duration", "0.2", "--quiet")
+    assert r.returncode == 2 and "--trial-duration" in r.stderr
 
 
 def test_tweezers_boundary_is_bracketed_by_the_theory():
