@@ -21,7 +21,8 @@ estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter ap
 **Rows.** Only rows where every joint torque is known (not empty) and that lie in the sidecar
 ``segments`` (all rows when absent) are analysed; rows where every joint is at rest
 (``|q̇| <`` :data:`V_STILL` = 0.01 rad/s: static friction holds any torque there) are left out of
-the fits; at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
+the fits, and on a passive log so are the rows within half a filter window of a velocity reversal
+(:func:`_near_reversal`: the filter spreads the Coulomb friction's jump in q̈ there); at most :data:`MAX_ROWS` rows per part, evenly strided. The rows are split in time into
 a *fit* part and a *held-out* part with half of the moving rows each; a single **passive** log
 (a decaying free swing, where halves in time would put the large swings in one part and the small
 ones in the other) is instead split into alternating blocks of :data:`BLOCK_S` = 0.5 s, each
@@ -35,7 +36,10 @@ external forces; the residual is ``r = τ_meas − τ_ID``.
 **Forward simulation (replay b).** From the measured state ``(q̂, q̇̂)`` at a window start, ``World.step``
 with the measured torques (zero-order hold; zero where the actuator is off) and measured sensor
 forces; windows are the whole part when every analysed torque is zero (a passive swing), else
-:data:`WINDOW_S` long (an actuated robot drifts open loop). Error ``q_sim − q̂`` [rad].
+:data:`WINDOW_S` long (an actuated robot drifts open loop) (:func:`forward_windows`). Error
+``q_sim − q̂`` [rad]. A two-mass joint (``corrections.rotor``: compliance, backlash) integrates its
+rotor beside the skeleton (:func:`_coupling`, :func:`_rotor_step`, :func:`_rotor_start`), the world
+sub-stepped to resolve the coupling.
 
 **Sensor forces (replay c).** For each sensor, the joints on its own chain (ancestors of the sensor
 not shared with another sensor) give ``F_implied − F_meas = (J_ownᵀ R)⁺ r_own`` [N], the force
@@ -324,6 +328,8 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         keep[pos:pos + half] = False
         keep[pos + b - a - half:pos + b - a] = False
         pos += b - a
+    if REVERSAL_GUARD and bool(np.all(tau == 0.0)):
+        keep &= ~_near_reversal(dq, runs, half)
     speed = np.abs(dq).max(axis=1)
     moving = keep & (speed > V_STILL)
     if moving.sum() >= 20:
@@ -365,6 +371,30 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
                 tt, q, dq, tau, Fi, t_split, masks, n_analysable, split_note, warning)
     return data
+
+
+#: Leave the rows within half a filter window of a velocity reversal out of a passive log's fits.
+REVERSAL_GUARD = True
+
+
+def _near_reversal(dq: np.ndarray, runs: list[tuple[int, int]], half: int) -> np.ndarray:
+    """Rows (of the concatenated runs) within ``half`` samples of a sign change of any joint's
+    filtered velocity. There Coulomb friction flips: the acceleration jumps by ``2 f_c / I``
+    within one sample, which no cubic over the Savitzky-Golay window follows; the filter spreads
+    the jump over the window, and a fit of the inverse-dynamics residual there reads the spread
+    jump as inertia (on a simulated BAM swing with a known rotor inertia: +7 % at the 21-sample
+    window, +22 % at 41, within 1 % at 11 — the bias the window's length sets)."""
+    out = np.zeros(len(dq), bool)
+    pos = 0
+    for a, b in runs:
+        n = b - a
+        seg = dq[pos:pos + n]
+        for j in range(seg.shape[1]):
+            s = np.sign(seg[:, j])
+            for k in np.flatnonzero(s[1:] * s[:-1] < 0):
+                out[pos + max(0, k - half + 1):pos + min(n, k + half + 1)] = True
+        pos += n
+    return out
 
 
 #: Split balance: per moving joint, the share of rows with q̇ > 0 may differ by at most this much
@@ -538,50 +568,83 @@ class Replay:
         return out
 
     # -- forward simulation ------------------------------------------------------------------
-    def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> tuple[np.ndarray, np.ndarray]:
+    def _rotors(self) -> list[tuple]:
+        """The two-mass joints (``corrections.rotor``): ``(j, J, k, gap, c_contact, f_c, c_v)``."""
+        out = []
+        for name, spec in self.corr.rotor.items():
+            if not self.corr.two_mass(name):
+                continue
+            j = self.joints.index(name)
+            J = float(self.corr.armature[name])
+            k = float(spec["k"])
+            c_contact = 2.0 * ROTOR_ZETA * math.sqrt(k * J)
+            out.append((j, J, k, float(spec.get("gap", 0.0)), c_contact, float(self.coulomb[j]),
+                        float(self.corr.damping.get(name, 0.0))))
+        return out
+
+    def _link_torque(self, qtrue: np.ndarray, d: Data, a: int) -> list[tuple[float, float]]:
+        """Per two-mass joint ``(τ, τ̇)`` [N·m, N·m/s] that the link alone needs at row ``a`` (inverse
+        dynamics of the skeleton, which holds no rotor inertia there), τ̇ by a central difference."""
+        sk = self.skel
+        full_ddq = d.ddq if len(d.ddq) == len(d.full_t) else np.zeros_like(d.full_q)
+        rows = [max(a - 1, 0), a, min(a + 1, len(d.full_t) - 1)]
+        tau = []
+        q0, v0 = np.asarray(sk.getPositions()), np.asarray(sk.getVelocities())
+        for k in rows:
+            sk.setPositions(qtrue[k]); sk.setVelocities(d.full_dq[k]); sk.setAccelerations(full_ddq[k])
+            sk.computeInverseDynamics(False, True, False)
+            tau.append(np.asarray(sk.getForces()).copy())
+        sk.setPositions(q0); sk.setVelocities(v0)
+        span = max((rows[2] - rows[0]) * d.dt, 1e-12)
+        return [(float(tau[1][j]), float((tau[2][j] - tau[0][j]) / span)) for j, *_ in self._rotors()]
+
+    def _substeps(self, rot: list[tuple], dt: float) -> int:
+        """Sub-steps per log step so that the stiffest coupling's mode is resolved
+        (``ω dt_sub ≤`` :data:`ROTOR_OMEGA_DT`, ``ω² = k (1/J + 1/M_jj)``)."""
+        if not rot:
+            return 1
+        sk = self.skel
+        w = 0.0
+        for j, J, k, *_ in rot:
+            m = max(float(sk.getMassMatrix()[j, j]), 1e-12)
+            w = max(w, math.sqrt(k * (1.0 / J + 1.0 / m)))
+        return int(min(MAX_SUBSTEPS, max(1, math.ceil(w * dt / ROTOR_OMEGA_DT))))
+
+    def forward(self, d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S,
+                sim_dt: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Forward replay over the held-out (or fit) time span; returns (t (m,), error (m, n_dof) [rad]).
 
         Windows as in the module docstring; at most ``max_seconds`` of simulated time (evenly
-        chosen windows) to bound the cost on long logs.
+        chosen windows) to bound the cost on long logs. ``sim_dt`` [s]: the largest simulation step
+        (default the log's step; a two-mass joint is sub-stepped to resolve its coupling anyway).
         """
-        idx = {"held": d.held, "fit": d.fit, "all": np.concatenate([d.fit, d.held])}[part]
-        t_lo, t_hi = d.t[idx[0]], d.t[idx[-1]]
-        ft = d.full_t
-        sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
-        if len(sel) < 3:
+        windows = forward_windows(d, part, max_seconds=max_seconds)
+        if not windows:
             return np.zeros(0), np.zeros((0, len(self.joints)))
-        # contiguous pieces of the full series in this span (or in this part's blocks)
-        span = d.masks[part] if d.masks and part in d.masks else (ft >= t_lo) & (ft <= t_hi)
-        pieces = [(a, b) for a, b in _runs(span) if b - a > 2]
-        pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
-        win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
-        windows = []
-        for a, b in pieces:
-            if win is None:
-                windows.append((a, b))
-            else:
-                windows += [(s, min(s + win, b)) for s in range(a, b - 2, win)]
-        budget = int(max_seconds / d.dt)
-        total = sum(b - a for a, b in windows)
-        if total > budget and len(windows) > 1:
-            keep = max(1, int(len(windows) * budget / total))
-            pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
-            windows = [windows[i] for i in pick]
+        ft = d.full_t
+        rot = self._rotors()
+        nsub = max(self._substeps(rot, d.dt), int(math.ceil(d.dt / (sim_dt or d.dt) - 1e-9)))
         world = dart.simulation.World()
-        world.setTimeStep(d.dt)
+        world.setTimeStep(d.dt / nsub)
         world.setGravity(np.asarray(self.setup.gravity, float))
         sk = self.skel
         world.addSkeleton(sk)
+        on_rotor = {r[0] for r in rot}
         for i, c in enumerate(self.coulomb):
-            if c > 0:
+            if c > 0 and i not in on_rotor:  # a two-mass joint's friction is on its rotor
                 sk.getDof(i).setCoulombFriction(float(c))
         ts, errs = [], []
         zero = np.zeros(3)
         Ft = self.true_F(d.full_F)
         qtrue = self.true_q(d.full_q, d.full_tau)
         tau_full = self.true_tau(d, d.full_t, d.full_tau, _sg(d.full_tau, d.dt, 1) if self.tau_delay.any() else 0.0)
+        th = np.zeros(len(rot)); thd = np.zeros(len(rot))
         for a, b in windows:
             sk.setPositions(qtrue[a]); sk.setVelocities(d.full_dq[a])
+            if rot:
+                link = self._link_torque(qtrue, d, a)
+                for r, spec in enumerate(rot):
+                    th[r], thd[r] = _rotor_start(spec, qtrue[a], d.full_dq[a], link[r])
             for k in range(a, b):
                 if k > a:
                     ts.append(ft[k]); errs.append(sk.getPositions() - qtrue[k])
@@ -601,15 +664,108 @@ class Replay:
                     v = np.asarray(sk.getVelocities())
                     for j, mu in self.load_terms:
                         tau[j] -= mu * load[j] * smooth_sign(v[j])
-                sk.setForces(tau)
-                for s, v in Ft.items():
-                    body, R = self.app[s]
-                    body.setExtForce(-(R @ v[k]), zero, True, True)
-                world.step()
+                motor = np.array([tau_full[k, r[0]] for r in rot])
+                for r, row_ in enumerate(rot):
+                    tau[row_[0]] -= motor[r]  # the motor drives the rotor, the link feels the coupling
+                for _ in range(nsub):
+                    f = tau
+                    if rot:
+                        f = tau.copy()
+                        q_l, v_l = np.asarray(sk.getPositions()), np.asarray(sk.getVelocities())
+                        for r, (j, J, kk, gap, c_c, f_c, c_v) in enumerate(rot):
+                            tc = _coupling(th[r] - q_l[j], thd[r] - v_l[j], kk, gap, c_c)
+                            f[j] += tc
+                            th[r], thd[r] = _rotor_step(th[r], thd[r], motor[r] - tc, J, f_c, c_v, d.dt / nsub)
+                    sk.setForces(f)
+                    for s, v in Ft.items():
+                        body, R = self.app[s]
+                        body.setExtForce(-(R @ v[k]), zero, True, True)
+                    world.step()
         for i in range(len(self.coulomb)):
             sk.getDof(i).setCoulombFriction(0.0)
         world.removeSkeleton(sk)
         return np.asarray(ts), np.asarray(errs).reshape(-1, len(self.joints))
+
+
+def forward_windows(d: Data, part: str = "held", *, max_seconds: float = MAX_FORWARD_S) -> list[tuple[int, int]]:
+    """The forward-simulation windows ``[(a, b)]`` (indices into ``d.full_t``) of ``part``
+    (``"held"``, ``"fit"`` or ``"all"``): the part's blocks (or its time span) cut at gaps in time;
+    for an actuated log further cut into :data:`WINDOW_S` windows; at most ``max_seconds`` of
+    simulated time (evenly chosen windows). Each window is simulated from its own measured start
+    (row ``a``) and scored on rows ``a+1 .. b-1``. Any other simulator scored "on the same blocks"
+    (``analyses/bam_reference.py``) uses these windows."""
+    idx = {"held": d.held, "fit": d.fit, "all": np.concatenate([d.fit, d.held])}[part]
+    t_lo, t_hi = d.t[idx[0]], d.t[idx[-1]]
+    ft = d.full_t
+    sel = np.flatnonzero((ft >= t_lo) & (ft <= t_hi))
+    if len(sel) < 3:
+        return []
+    # contiguous pieces of the full series in this span (or in this part's blocks)
+    span = d.masks[part] if d.masks and part in d.masks else (ft >= t_lo) & (ft <= t_hi)
+    pieces = [(a, b) for a, b in _runs(span) if b - a > 2]
+    pieces = [(a, b) for a, b in _split_gaps(ft, pieces, d.dt)]
+    win = None if d.passive else max(3, int(round(WINDOW_S / d.dt)))
+    windows = []
+    for a, b in pieces:
+        if win is None:
+            windows.append((a, b))
+        else:
+            windows += [(s, min(s + win, b)) for s in range(a, b - 2, win)]
+    budget = int(max_seconds / d.dt)
+    total = sum(b - a for a, b in windows)
+    if total > budget and len(windows) > 1:
+        keep = max(1, int(len(windows) * budget / total))
+        pick = np.unique(np.linspace(0, len(windows) - 1, keep).round().astype(int))
+        windows = [windows[i] for i in pick]
+    return windows
+
+
+#: Damping of a two-mass coupling as a fraction of its critical damping (assumed: a lightly damped
+#: gear mesh; without it a simulated backlash contact rattles forever).
+ROTOR_ZETA = 0.05
+#: Resolution of the stiffest coupling mode per simulation sub-step [rad] (ω dt_sub).
+ROTOR_OMEGA_DT = 0.1
+MAX_SUBSTEPS = 64
+
+
+def _coupling(x: float, xd: float, k: float, gap: float, c: float) -> float:
+    """Torque of a rotor on its link [N·m] at deflection ``x = θ − q`` [rad] and rate ``xd``:
+    ``k x + c ẋ`` (compliance), or inside a backlash gap ``|x| ≤ gap/2`` nothing and beyond it
+    ``k (x ∓ gap/2) + c ẋ`` (the dead zone ``k dz(x, gap/2)``, damped only in contact)."""
+    h = 0.5 * gap
+    if h > 0:
+        if abs(x) <= h:
+            return 0.0
+        x = x - math.copysign(h, x)
+    return k * x + c * xd
+
+
+def _rotor_start(spec: tuple, q: np.ndarray, dq: np.ndarray, link: tuple[float, float]) -> tuple[float, float]:
+    """The rotor's state at a window's start from the link's measured motion: the coupling torque
+    is what the link alone needs, ``τ_c = τ_ID,link(q̂, q̇̂, q̈̂)`` (``link`` = (τ_c, τ̇_c)), so the
+    deflection is ``x = τ_c/k``, its rate ``τ̇_c/k`` (compliance); with backlash the rotor is taken
+    in contact on the side the link needs, ``x = ±gap/2 + τ_c/k``, or in the middle of the gap
+    when the link needs less than the rotor's friction."""
+    j, J, k, gap, _c, f_c, c_v = spec
+    tc, dtc = link
+    x, xd = tc / k, dtc / k
+    if gap > 0:
+        if abs(tc) <= f_c:
+            x, xd = 0.0, 0.0
+        else:
+            x += math.copysign(0.5 * gap, tc)
+    return float(q[j] + x), float(dq[j] + xd)
+
+
+def _rotor_step(th: float, thd: float, torque: float, J: float, f_c: float, c_v: float, h: float):
+    """One step of the rotor ``J θ̈ = torque − c_v θ̇ − friction`` [rad, rad/s]: Coulomb friction
+    ``f_c`` holds it when it can stop it within the step (the torque that would stop it, clipped
+    to ``±f_c``), semi-implicit Euler."""
+    net = torque - c_v * thd
+    stop = J * thd / h + net
+    fr = -math.copysign(min(abs(stop), f_c), stop) if f_c > 0 else 0.0
+    thd = thd + (net + fr) / J * h
+    return th + thd * h, thd
 
 
 def _subtree(body) -> list:
