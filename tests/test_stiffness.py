@@ -13,7 +13,9 @@ FACTOR = 1.5     # sim vs 1-DOF theory, D = 5 and 10 N s/m (full sweep, 250 N/m 
 
 @pytest.fixture(scope="module")
 def res():
-    return sweep([0.0, 5.0, 10.0], k_step=7500.0, k_max=30000.0, fingers=FINGERS, duration=1.2, substeps=10)
+    # k_max one step above the D = 10 theory boundary (30.5 kN/m): at 30 kN/m the loop is marginal and
+    # round-off decides between stable and not (hiro bench control speed-ups moved it: 1e-13 grows)
+    return sweep([0.0, 5.0, 10.0], k_step=7500.0, k_max=37500.0, fingers=FINGERS, duration=1.2, substeps=10)
 
 
 def test_sweep_finds_a_finite_boundary_that_rises_with_damping(res):
