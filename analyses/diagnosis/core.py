@@ -230,14 +230,16 @@ def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigm
             "heldout_reduction": red}
 
 
-def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray):
+def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray,
+                periodic: bool = True):
     """The noise of each joint's residual when it is not white: ``(σ, (n_eff fit, n_eff held),
     ρ₁)``, each (n_dof,).
 
     The *noise residual* is what is left once every candidate regressor that reaches the joint
     is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
     joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
-    one backfitting pass, each part on itself) and the best sinusoid in time above 2 Hz
+    one backfitting pass, each part on itself) and, ``periodic`` (not on a passive log, whose
+    free swing is itself periodic in time), the best sinusoid in time above 2 Hz
     (:func:`hiro.analyses.diagnosis.verdicts.best_sinusoid`): an effect (named or not) repeats with the state,
     noise does not. ``noise_model.ne_cross``: the effective sample sizes of the same residual with
     the bins **cross-fitted** (each part's bins learned on the other part: a slowly coloured noise,
@@ -258,7 +260,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             s = (d.dq[:, j] > 0).astype(int)
             for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
                 x = x - _bin_means(v, x, by)
-            sine = best_sinusoid(d.t, x)  # a disturbance periodic in time is not noise either
+            sine = best_sinusoid(d.t, x) if periodic else None  # a disturbance periodic in time is not noise
             if sine is not None:
                 x = x - sine(d.t)
             sat[part, j] = x
@@ -282,7 +284,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             preds = [_bin_cross(qs[1], xs[1], qs[0], None, None, NOISE_FINE_BINS, True),
                      _bin_cross(qs[0], xs[0], qs[1], None, None, NOISE_FINE_BINS, True)]
             xs = [x - p for x, p in zip(xs, preds)]
-        sines = [best_sinusoid(d.t, x) for d, x in zip(ds, xs)]
+        sines = [best_sinusoid(d.t, x) if periodic else None for d, x in zip(ds, xs)]
         xs = [xs[0] - (sines[1](ds[0].t) if sines[1] is not None else 0.0),
               xs[1] - (sines[0](ds[1].t) if sines[0] is not None else 0.0)]
         for k, ix in enumerate(parts):
@@ -996,14 +998,15 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                 cheap.append(c)
     # noise that is not white: its lag-1 correlation and effective sample size, from what neither
     # the cheap candidates nor a piecewise-constant function of the joint's state explain
-    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white)
+    # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's
+    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive)
     ratio = rms(r[:nf], axis=0) / sigma
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
     own = _own_joints(nominal)
     screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
     ctx.screen_cols, ctx.screen_sensors = screen, screen_s
     progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
-    cands: list[Candidate] = [c for c in cheap if c.cols[0] in screen]
+    cands: list[Candidate] = [c for c in cheap if any(int(j) in screen for j in c.cols)]
     for etype in LIBRARY:
         if not etype.expensive:
             continue
@@ -1012,7 +1015,10 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                 c.lb, c.ub = etype.bounds(ctx, c)
                 cands.append(c)
     n_before = len(cands)
-    cands = [c for c in cands if (c.effect != "cogging_torque" or periodic_supported(c, rows, r, nf))
+    # (not on a passive log: there the candidate sets are judged on the forward simulation of the
+    # held-out blocks, and the nominal residual the support test reads is the free swing's rotor
+    # inertia and friction, a smooth function of q that hides any ripple)
+    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive or periodic_supported(c, rows, r, nf))
              and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "

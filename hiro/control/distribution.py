@@ -30,6 +30,19 @@ feasible: f_C = 0 is) returns f_C = 0. Never NaN.
 
 The solver (``solver``, one of :data:`hiro.control.qp.SOLVERS`) is called through
 :class:`hiro.control.qp.DenseQP`: set up on the first tick, updated afterwards.
+
+**No limit active** (``shortcut``, on by default). Without the inequalities the problem's minimiser
+is closed form (the KKT system of the equality-constrained problem)::
+
+    f* = W⁻¹ D_tool (D_toolᵀ W⁻¹ D_tool)⁻¹ F_d
+
+and when f* satisfies the equality to round-off (‖D_toolᵀf* − F_d‖ ≤ 1e-9 (1 + ‖F_d‖²)^½; a
+rank-deficient D_tool, e.g. two contacts left for a 6-wrench, fails it) and every limit (with no
+tolerance) it *is* the QP's solution: an active-set solver (DAQP) starts from the same point with
+an empty active set and stops there; the others converge to it within their tolerance. So each
+tick first forms f* (a 6×6 solve) and checks it against the rows and the box in one product;
+only otherwise is the solver called. ``calls`` / ``solver_calls`` count the ticks and the solver's
+share (``hiro bench control`` reports it). The two agree to round-off (test).
 """
 
 from __future__ import annotations
@@ -41,10 +54,12 @@ import numpy as np
 
 from hiro.control.qp import DEFAULT_SOLVER, DenseQP
 from hiro.errors import HiroInputError
+from hiro.fastsolve import solve
 
 #: The octahedral face normals (each row gives the two faces ±s·f ≤ √2 R).
 _OCTA = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, -1.0], [1.0, -1.0, 1.0], [-1.0, 1.0, 1.0]])
 EPS_LS = 1e-6
+_F64 = np.dtype(np.float64)
 TOL = 1e-6  # [N]: tolerance on the limits and the equality when checking a solution
 
 
@@ -66,18 +81,30 @@ class DistributionLimits:
     pull_off: np.ndarray
 
 
-@dataclass
 class DistributionResult:
-    f_C: np.ndarray        # (3n,) [N]
-    feasible: bool         # False: the least-squares-closest feasible forces were returned, tick flagged
-    residual: np.ndarray   # (n_wrench,) D_toolᵀ f_C − F_desired
+    """f_C (3n,) [N]; feasible (False: the least-squares-closest feasible forces were returned,
+    the tick flagged); residual (n_wrench,) D_toolᵀ f_C − F_desired, formed when first asked for."""
+
+    __slots__ = ("f_C", "feasible", "_residual", "_D", "_F")
+
+    def __init__(self, f_C: np.ndarray, feasible: bool, residual: np.ndarray | None = None, D=None, F=None):
+        self.f_C, self.feasible, self._residual, self._D, self._F = f_C, feasible, residual, D, F
+
+    @property
+    def residual(self) -> np.ndarray:
+        if self._residual is None:
+            self._residual = self._D.T @ self.f_C - self._F
+        return self._residual
+
+    def __repr__(self) -> str:
+        return f"DistributionResult(f_C={self.f_C!r}, feasible={self.feasible}, residual={self.residual!r})"
 
 
 class ForceDistribution:
     """The distribution QP of the module docstring, set up once for ``n_contacts`` and ``n_wrench``."""
 
     def __init__(self, n_contacts: int, n_wrench: int, limits: DistributionLimits,
-                 weights: np.ndarray | None = None, solver: str = DEFAULT_SOLVER):
+                 weights: np.ndarray | None = None, solver: str = DEFAULT_SOLVER, shortcut: bool = True):
         n = int(n_contacts)
         if n < 1 or int(n_wrench) < 1:
             raise DistributionError(f"force distribution: need n_contacts >= 1 and n_wrench >= 1, got {n_contacts}, {n_wrench}")
@@ -98,6 +125,10 @@ class ForceDistribution:
         if w.shape != (3 * n,) or not np.all(np.isfinite(w)) or not np.all(w > 0):
             raise DistributionError(f"force distribution: weights must be (n,) or (3n,) positive numbers, got shape {w.shape}")
         self.w = w
+        self._winv = (1.0 / w)[:, None]        # W⁻¹ as a column scale (3n, 1)
+        self.shortcut = bool(shortcut)
+        self.calls = 0
+        self.solver_calls = 0
         self.H = np.diag(2.0 * w)
         self.g0 = np.zeros(3 * n)
         a = np.repeat(mf / np.sqrt(2.0), 3)
@@ -123,12 +154,26 @@ class ForceDistribution:
         self._mag_r = np.repeat(4 * n + np.arange(n), 3)          # C[4n + i, 3i:3i+3] = u_i
         self._mag_c = np.arange(3 * n)
         self._first = True
+        # the shortcut's check, every limit one-sided: G f ≤ h (octahedron both ways, magnets, box
+        # both ways), one product and one comparison
+        oct_ = self.C[:4 * n]
+        self._G = np.vstack([oct_, -oct_, np.zeros((n, 3 * n)), np.eye(3 * n), -np.eye(3 * n)])
+        self._h = np.concatenate([self.u[:4 * n], -self.l[:4 * n], po, self.ub, -self.lb])
+        self._gmag_r = np.repeat(8 * n + np.arange(n), 3)         # G[8n + i, 3i:3i+3] = u_i
+        self._unit_w = bool(np.all(w == 1.0))
+        self._shape = ((3 * n, self.m), (self.m,), (n, 3))
 
     def _check(self, D_tool, F_desired, pull_dirs):
         n, m = self.n, self.m
-        D = np.asarray(D_tool, float)
-        F = np.asarray(F_desired, float).reshape(-1)
-        U = np.asarray(pull_dirs, float)
+        if (type(D_tool) is np.ndarray and type(F_desired) is np.ndarray and type(pull_dirs) is np.ndarray
+                and D_tool.dtype == _F64 and F_desired.dtype == _F64 and pull_dirs.dtype == _F64):
+            D, F, U = D_tool, F_desired, pull_dirs          # the controller's arrays: no conversion
+            if F.ndim != 1:
+                F = F.reshape(-1)
+        else:
+            D = np.asarray(D_tool, float)
+            F = np.asarray(F_desired, float).reshape(-1)
+            U = np.asarray(pull_dirs, float)
         if D.shape != (3 * n, m) or F.shape != (m,) or U.shape != (n, 3):
             raise DistributionError(f"force distribution: expected D_tool ({3 * n}, {m}), F_desired ({m},), pull_dirs ({n}, 3); "
                                     f"got {D.shape}, {F.shape}, {U.shape}")
@@ -149,10 +194,35 @@ class ForceDistribution:
         ok_mag = np.all(np.sum(f * pull_dirs, axis=1) <= self.limits.pull_off + tol)
         return bool(ok_box and ok_oct and ok_mag)
 
-    def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray) -> DistributionResult:
-        """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3)."""
-        D, F, U = self._check(D_tool, F_desired, pull_dirs)
+    def solve(self, D_tool: np.ndarray, F_desired: np.ndarray, pull_dirs: np.ndarray,
+              gram_inv: np.ndarray | None = None) -> DistributionResult:
+        """f_C for this tick (module docstring). Shapes (3n, n_wrench), (n_wrench,), (n, 3).
+        ``gram_inv``: (D_toolᵀ D_tool)⁻¹ if the caller has it (used with unit weights only)."""
         n = self.n
+        self.calls += 1
+        if (self.shortcut and type(D_tool) is np.ndarray and type(F_desired) is np.ndarray
+                and type(pull_dirs) is np.ndarray and (D_tool.shape, F_desired.shape, pull_dirs.shape) == self._shape
+                and D_tool.dtype == _F64 and F_desired.dtype == _F64 and pull_dirs.dtype == _F64):
+            # the equality-constrained minimiser; the QP's solution when it violates no limit. A
+            # non-finite input gives a non-finite r and goes on to the checks below
+            D, F = D_tool, F_desired
+            DW = D if self._unit_w else D * self._winv
+            DT = D.T
+            try:
+                f = D @ (gram_inv @ F) if (gram_inv is not None and self._unit_w) else DW @ solve(DT @ DW, F)
+            except np.linalg.LinAlgError:   # a singular grasp map: the solver decides
+                f = None
+            if f is not None:
+                # the equality holds to round-off (a rank-deficient grasp map, e.g. two contacts
+                # for a 6-wrench, gives a singular or ill-conditioned system: the solver decides)
+                res = DT @ f - F
+                if float(res @ res) <= 1e-18 * (1.0 + float(F @ F)):
+                    self._G[self._gmag_r, self._mag_c] = pull_dirs.ravel()
+                    r = self._G @ f
+                    if (r <= self._h).all() and math.isfinite(r.sum()):
+                        return DistributionResult(f, True, res)
+        D, F, U = self._check(D_tool, F_desired, pull_dirs)
+        self.solver_calls += 1
         self.C[self._mag_r, self._mag_c] = U.ravel()     # the magnet rows (one fancy assignment)
         self.AT[:] = D.T
         sol = self.qp_eq.solve(self.H if self._first else None, self.g0, self.AT, F, self.C, self.l, self.u, self.lb, self.ub)

@@ -19,12 +19,13 @@ motion (eq. 27's −½ ΔqᵀΓΔq with Δq = v Δt absorbed in Γ).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from hiro.fastsolve import det, singular_values, solve
-from hiro.performance import log_abs_det_gradient, scale_vector, w_q, w_q_gradient
+from hiro.fastsolve import det, inv
+from hiro.performance import log_abs_det_gradient, scale_vector
 
 
 _SCALE: dict = {}   # scale_vector per (n_tool, revolute joints, L): constant, kept
@@ -41,33 +42,51 @@ class PIState:
 
 
 def pi_gradient(model, alpha: float, beta: float, gamma: float, revolute=None) -> PIState:
-    """PI and its analytic gradient over the arm joints at the model's current state."""
+    """PI and its analytic gradient over the arm joints at the model's current state (the joint
+    angles of its last :meth:`~hiro.control.model.ControlModel.update`)."""
     n = model.n
     rev = [True] * model.k if revolute is None else revolute
     key = (model.n_tool, tuple(rev), model.L)
     s = _SCALE.get(key)
     if s is None:
         s = _SCALE[key] = scale_vector(*key)
+    # Π σ(D̂_tool) = √det(D̂ᵀD̂) (performance._sqrt_det_gram by the singular values; the 6×6 Gram
+    # determinant is the same number, a tenth of the cost)
     Dh = model.D_tool * s
-    grasp = float(singular_values(Dh).prod())
-    q = model.robot.getPositions()
+    grasp = math.sqrt(max(float(det(Dh.T @ Dh)), 0.0))
     J, Z, JA = model.Jw, model.Zw, model.JA
-    detJ = float(np.abs(det(J / model.L)).prod())
-    dqdA = -solve(J, JA)                                   # (n, 3, 6)
-    glog = np.einsum("nj,njk->k", log_abs_det_gradient(J, Z), dqdA)
-    qF = q[model.fidx]
-    wq = float(np.sum(w_q(qF, model.flo, model.fhi, gamma)))
-    gwq = np.einsum("nj,njk->k", w_q_gradient(qF, model.flo, model.fhi, gamma), dqdA)
+    detJ = abs(math.prod(det(J).tolist())) / model.L ** (3 * n)      # Π |det(J_i / L)|
+    Jinv = inv(J)
+    dqdA = -(Jinv @ JA)                                    # (n, 3, 6) dq_F/dq_A = −J⁻¹ J_A
+    qF = model.q[model.fidx]
+    # W_q (eq. 16) and its gradient from the same two exponentials (performance.w_q, w_q_gradient)
+    ea = np.exp(-gamma * (qF - model.flo))
+    eb = np.exp(gamma * (qF - model.fhi))
+    wq = -float((ea + eb).sum())
+    # Σ_i (∂ log|det J_i|/∂q_Fi · α W̄_A/d + β ∂W_q/∂q_Fi) dq_Fi/dq_A, one contraction for both
     d = model.n_tool + 3 * n
-    wab = float(np.power(np.maximum(grasp * detJ, 0.0), 1.0 / d))   # performance.normalise_w_a (a scalar: no errstate needed)
+    wab = max(grasp * detJ, 0.0) ** (1.0 / d)          # performance.normalise_w_a, on a Python float
+    gw = np.empty((2, 3 * n))                             # [∂ log|det J_i|/∂q_Fi ; ∂W_q/∂q_Fi], stacked
+    gw[0] = log_abs_det_gradient(J, Z, Jinv).ravel()
+    np.multiply(gamma, ea - eb, out=gw[1].reshape(n, 3))
+    glog, gwq = gw @ dqdA.reshape(3 * n, 6)               # Σ_i over the fingers in one product
     g_wa = wab / d * glog
     grad = alpha * g_wa + beta * gwq
     return PIState(alpha * wab + beta * wq, wab, wq, grad, g_wa, gwq)
 
 
 def pi_task(grad: np.ndarray, weight: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """(H, c) = (0, −weight ∇PI): minimising it raises PI to first order."""
-    return np.zeros((grad.size, grad.size)), -weight * np.asarray(grad)
+    """(H, c) = (0, −weight ∇PI): minimising it raises PI to first order. H is a shared read-only
+    zero matrix (the task is linear)."""
+    n = grad.size
+    H = _ZEROS.get(n)
+    if H is None:
+        H = _ZEROS[n] = np.zeros((n, n))
+        H.flags.writeable = False
+    return H, -weight * np.asarray(grad)
+
+
+_ZEROS: dict = {}
 
 
 def motion_cost(gamma_matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -14,6 +14,10 @@ and, for a tool with joints (the tweezers' hinge), a pinch impedance on each joi
 
     τ_g = K_p (θ_r − θ) + B_p (θ̇_r − θ̇)                                                [N·m]
 
+The operator's fingertips (``fingertip_mass`` [kg]) move with the grip: the plant adds their mass
+to the tool's grip body (:meth:`hiro.sim.plant.SimPlant.set_operator`); K_g, B_g are then the
+fingertips' pad-and-finger impedance to the hand (Hajian & Howe 1997 measured a fingertip as a
+4-9 g mass with 1-4 N·s/m and 60-550 N/m to the hand, rising with grip force [recollection]).
 The force the operator **feels** is the tool's force on the hand, −F_g (and −τ_g on the pinch).
 The hand mass is integrated semi-implicitly with the plant's step. The parameters are
 placeholders (``params/control.toml`` ``[operator]``, ``assumed``): the order of magnitude of
@@ -22,6 +26,7 @@ a relaxed human grip (hand ≈ 0.3 kg, grip stiffness ≈ 1-3 kN/m), not measure
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Callable
 
@@ -39,6 +44,7 @@ class HandParams:
     B_rot: float      # [N m s/rad]
     K_pinch: float    # [N m/rad]
     B_pinch: float    # [N m s/rad]
+    fingertip_mass: float = 0.0   # [kg] the fingertips holding the grip, moving rigidly with it
 
 
 @dataclass
@@ -84,10 +90,10 @@ class Operator:
 
 
 def rotvec(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis × angle) of a rotation matrix (log map), for angles below π."""
-    c = max(-1.0, min(1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
-    th = np.arccos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if th < 1e-6:
-        return 0.5 * w
-    return th / (2.0 * np.sin(th)) * w
+    """The rotation vector (axis × angle) of a rotation matrix (log map), for angles below π.
+    (Python floats: nine numbers, cheaper than numpy calls.)"""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = max(-1.0, min(1.0, 0.5 * (r00 + r11 + r22 - 1.0)))
+    th = math.acos(c)
+    k = 0.5 if th < 1e-6 else th / (2.0 * math.sin(th))
+    return np.array([k * (r21 - r12), k * (r02 - r20), k * (r10 - r01)])
