@@ -4,35 +4,14 @@ the adversarial generator (a perturbed, re-simulated plant with coloured, quanti
 
 from __future__ import annotations
 
-import os
-import random
-
 import numpy as np
 import pytest
 
 from hiro.analyses.diagnosis.core import diagnose
-from hiro.analyses.diagnosis.effects import BY_NAME, Context
+from hiro.analyses.diagnosis.effects import BY_NAME
 
 
-def draw_seed(default: int) -> int:
-    """The test's seed: ``HIRO_TEST_SEED`` if set, a fresh one with ``HIRO_RANDOM_SEEDS=1``, else
-    ``default`` (reproducible ``make test``); printed by the tests."""
-    if os.environ.get("HIRO_TEST_SEED"):
-        return int(os.environ["HIRO_TEST_SEED"])
-    if os.environ.get("HIRO_RANDOM_SEEDS"):
-        return random.SystemRandom().randrange(1, 10 ** 6)
-    return default
-
-
-def _context(log, max_rows=150):
-    from hiro.analyses.diagnosis.replay import Replay, prepare, resolve_model
-
-    setup = resolve_model(log)
-    rp = Replay(setup, [s for s in log.sensors if s in log.f])
-    data = prepare(log, rp.joints, max_rows=max_rows)
-    rows = data.take(np.concatenate([data.fit, data.held]))
-    tau_id = rp.inverse_dynamics(rows.q, rows.dq, rows.ddq, rows.F)
-    return setup, rp, rows, Context(rp, rows, tau_id, set(range(len(rp.joints))), set(rp.sensors))
+from test_diagnosis_physics import _context, draw_seed   # one copy of each (tests/ is on sys.path)
 
 
 def test_common_delay_regressor_matches_the_replay_by_finite_difference():
@@ -44,7 +23,7 @@ def test_common_delay_regressor_matches_the_replay_by_finite_difference():
     from hiro.analyses.diagnosis.replay import Replay
 
     log = draw(7502, duration=1.5, setups=("hiro3+knife",), clean=True).log
-    setup, rp, rows, ctx = _context(log)
+    setup, rp, rows, ctx = _context(log, 150)
     etype = BY_NAME["time_delay"]
     (c,) = [c for c in etype.candidates(ctx) if c.where == ALL]
     assert len(c.cols) >= 10  # every joint that carries a torque

@@ -314,7 +314,12 @@ def _frame(P: np.ndarray) -> np.ndarray:
     """An orthonormal frame (3×3, columns) from three points: x along p₂ − p₁, z normal to the plane.
 
     In Python floats (a handful of numpy calls on 3-vectors cost more than the arithmetic)."""
-    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = P.tolist()
+    return np.array(_frame_axes(P.tolist()))
+
+
+def _frame_axes(P: list) -> tuple:
+    """:func:`_frame`'s three rows as Python floats, from the three points as nested lists."""
+    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = P
     ax, ay, az = p1x - p0x, p1y - p0y, p1z - p0z
     bx, by, bz = p2x - p0x, p2y - p0y, p2z - p0z
     na = math.sqrt(ax * ax + ay * ay + az * az)
@@ -323,7 +328,7 @@ def _frame(P: np.ndarray) -> np.ndarray:
     nz = math.sqrt(zx * zx + zy * zy + zz * zz)
     zx, zy, zz = zx / nz, zy / nz, zz / nz
     yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx
-    return np.array([[xx, yx, zx], [xy, yy, zy], [xz, yz, zz]])
+    return (xx, yx, zx), (xy, yy, zy), (xz, yz, zz)
 
 
 def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray, P_tool_mean: np.ndarray | None = None) -> np.ndarray:
@@ -334,15 +339,9 @@ def triad(P_tool: np.ndarray, P_world: np.ndarray, F_tool_inv: np.ndarray, P_too
 
     In Python floats throughout (three 3×3 products and a 4×4 built once: a numpy call per step
     would cost more than the arithmetic)."""
-    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = P_world.tolist()
-    ax, ay, az = p1x - p0x, p1y - p0y, p1z - p0z
-    bx, by, bz = p2x - p0x, p2y - p0y, p2z - p0z
-    na = math.sqrt(ax * ax + ay * ay + az * az)
-    xx, xy, xz = ax / na, ay / na, az / na
-    zx, zy, zz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-    nz = math.sqrt(zx * zx + zy * zy + zz * zz)
-    zx, zy, zz = zx / nz, zy / nz, zz / nz
-    yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx
+    Pw = P_world.tolist()
+    (p0x, p0y, p0z), (p1x, p1y, p1z), (p2x, p2y, p2z) = Pw
+    (xx, yx, zx), (xy, yy, zy), (xz, yz, zz) = _frame_axes(Pw)
     # R = F_w @ F_tool_inv, F_w = [[xx, yx, zx], [xy, yy, zy], [xz, yz, zz]]
     (g00, g01, g02), (g10, g11, g12), (g20, g21, g22) = F_tool_inv.tolist()
     r00, r01, r02 = xx * g00 + yx * g10 + zx * g20, xx * g01 + yx * g11 + zx * g21, xx * g02 + yx * g12 + zx * g22
