@@ -480,164 +480,254 @@ def _eligible(st: dict, k: int, nh: int) -> bool:
             and st["heldout_reduction"] >= MIN_REDUCTION)
 
 
-def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
-                  *, max_causes: int = MAX_CAUSES, verbose: bool = False, ne=None) -> list[Cause]:
-    """Greedy forward selection with joint refits and a final backward pass (module docstring);
-    ``ne``: effective sample sizes (:func:`effective_sizes`)."""
-    fitter = _Fitter(r, nf, sigma, ne)
-    n_dof = r.shape[1]
-    chosen: list[Cause] = []
+def _residual_of(fitter: _Fitter, r: np.ndarray, causes: list[Cause], *, store: bool = False) -> np.ndarray:
+    """The residual left by ``causes`` re-fitted jointly on the fit rows.
 
-    def residual_without(skip: int | None) -> np.ndarray:
-        keep = [c for i, c in enumerate(chosen) if i != skip]
-        if not keep:
-            return r
-        thetas = fitter.solve([c.cand for c in keep])
-        out = r.copy()
-        for c, th in zip(keep, thetas):
-            out -= fitter.contribution(c.cand, th, n_dof)
-        return out
-
-    def refit() -> np.ndarray:
-        if not chosen:
-            return r
-        thetas = fitter.solve([c.cand for c in chosen])
-        out = r.copy()
-        for c, th in zip(chosen, thetas):
+    ``r``: the nominal residual (n, n_dof) [N·m]; returns ``r − Σ_c Φ_c θ_c`` (n, n_dof) [N·m] with the
+    θ of one joint bounded fit (:meth:`_Fitter.solve`); ``r`` itself when ``causes`` is empty. With
+    ``store`` each cause's ``theta`` is set to its jointly fitted value."""
+    if not causes:
+        return r
+    thetas = fitter.solve([c.cand for c in causes])
+    out = r.copy()
+    for c, th in zip(causes, thetas):
+        if store:
             c.theta = th
-            out -= fitter.contribution(c.cand, th, n_dof)
-        return out
+        out -= fitter.contribution(c.cand, th, r.shape[1])
+    return out
 
+
+def _rival_of(cand: Candidate, chosen: list[Cause]) -> int | None:
+    """Index in ``chosen`` of the cause of ``cand``'s family (:data:`FAMILIES`) at its place, which
+    ``cand`` would replace; None when there is none."""
+    fam = _family(cand.effect)
+    return next((i for i, c in enumerate(chosen) if c.where == cand.where and _family(c.effect) == fam
+                 and fam in FAMILIES), None)
+
+
+def _try_candidate(fitter: _Fitter, ctx: Context, cand: Candidate, chosen: list[Cause], cur: np.ndarray,
+                   r: np.ndarray, nf: int, sigma: np.ndarray):
+    """One candidate against the causes chosen so far (one step of the greedy forward selection).
+
+    Fits ``cand`` on the residual ``cur`` (n, n_dof) [N·m] (or, when it replaces a rival of its family,
+    on the residual without that rival; or jointly with the chosen causes sharing its joints) and
+    measures its evidence (:func:`_stats`: ΔBIC on the fit rows, held-out log-likelihood change and
+    RMS reduction, SNR in units of ``sigma`` [N·m]). Returns ``(st, theta, params, rival, k_extra)``
+    or None when the candidate is not separable from a chosen cause, its parameters are not finite or
+    not plausible, or its SNR is below :data:`MIN_SNR`."""
+    n_dof = r.shape[1]
+    rival = _rival_of(cand, chosen)
+    base = cur if rival is None else _residual_of(fitter, r, [c for i, c in enumerate(chosen) if i != rival])
+    k_extra = cand.n_params - (chosen[rival].cand.n_params if rival is not None else 0)
+    others = [c for i, c in enumerate(chosen) if i != rival]
+    overlap = [c for c in others if len(np.intersect1d(c.cand.cols, cand.cols))]
+    etype = BY_NAME[cand.effect]
+    if any(_collinear(cand, c.cand, nf) for c in overlap):
+        return None  # not separable from a cause already named on this joint
+    if overlap:  # re-estimate the causes on the same joints together with the candidate
+        ths = fitter.solve([c.cand for c in others] + [cand])
+        if not _plausible_all(ctx, [c.cand for c in others], ths[:-1]):
+            return None
+        theta = ths[-1]
+        new = r.copy()
+        for c, th in zip(others, ths[:-1]):
+            new -= fitter.contribution(c.cand, th, n_dof)
+        contrib = fitter.contribution(cand, theta, n_dof)
+        new -= contrib
+    else:
+        theta = fitter.solve([cand], base)[0]
+        contrib = fitter.contribution(cand, theta, n_dof)
+        new = base - contrib
+    params = etype.params(theta, cand.hyper, ctx, cand.where)
+    if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
+        return None
+    if not etype.plausible(params, ctx, cand.where):
+        return None
+    ref = cur if rival is not None else base
+    st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
+    st["snr"] = _snr(contrib[:nf], sigma)
+    if st["snr"] < MIN_SNR:
+        return None
+    return st, theta, params, rival, k_extra
+
+
+def _forward_candidates(fitter: _Fitter, ctx: Context, cands: list[Candidate], chosen: list[Cause],
+                        banned: set[tuple[str, str]], cur: np.ndarray, r: np.ndarray, nf: int, sigma: np.ndarray):
+    """Scan every candidate not yet chosen nor banned (:func:`_try_candidate`) for one forward step.
+
+    Returns ``(best, eligible, fitgood)``: ``eligible`` the ``(st, cand, theta, params, rival)`` that
+    pass :func:`_eligible` (and, when they upgrade a rival, :data:`UPGRADE_REDUCTION`), each ``st``
+    with its ``heldout_score`` (held-out log-likelihood change plus ``k ln n_ho``, lower is better);
+    ``best`` the first eligible of lowest score or None; ``fitgood`` the ``(ΔBIC, cand)`` of new
+    candidates that pass the fit-row BIC alone (the pool of :func:`_best_pair`)."""
+    best = None
+    eligible = []
+    fitgood: list = []
+    nh = len(r) - nf
+    for cand in cands:
+        if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
+            continue
+        if (cand.effect, cand.where) in banned:
+            continue
+        tried = _try_candidate(fitter, ctx, cand, chosen, cur, r, nf, sigma)
+        if tried is None:
+            continue
+        st, theta, params, rival, k_extra = tried
+        if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
+            continue
+        if rival is None and st["delta_bic"] < -BIC_MARGIN:
+            fitgood.append((st["delta_bic"], cand))
+        if os.environ.get("HIRO_DEBUG_SEL"):
+            print("     ", cand.effect, cand.where, {k: round(v, 2) for k, v in st.items()})
+        if not _eligible(st, k_extra, nh):
+            continue
+        if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
+            continue  # a richer law of the same family must earn its parameters on held-out data
+        st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, nh))
+        eligible.append((st, cand, theta, params, rival))
+        if best is None or st["heldout_score"] < best[0]["heldout_score"]:
+            best = eligible[-1]
+    return best, eligible, fitgood
+
+
+def _prefer_simpler(best, eligible):
+    """Parsimony: a simpler member (fewer parameters) of ``best``'s family at the same place wins
+    when its held-out error ``1 − reduction`` is within :data:`SIMPLER_TOLERANCE` of the best one's.
+    ``best`` and ``eligible``: as :func:`_forward_candidates` returns them; returns the entry kept."""
+    fam = _family(best[1].effect)
+    for e in eligible:
+        if (e[1].where == best[1].where and _family(e[1].effect) == fam and e[1].n_params < best[1].n_params
+                and (1 - e[0]["heldout_reduction"]) <= (1 + SIMPLER_TOLERANCE) * (1 - best[0]["heldout_reduction"])):
+            if e[1].n_params < best[1].n_params:
+                best = e
+    return best
+
+
+def _add_pair(fitter: _Fitter, ctx: Context, pair, chosen: list[Cause], r: np.ndarray, verbose: bool) -> np.ndarray:
+    """Append the two causes of ``pair`` (from :func:`_best_pair`: ``(cand, theta, st)`` twice, which
+    only together pass) to ``chosen``; returns the joint refit's residual (n, n_dof) [N·m]."""
+    for cand, theta, st in pair:
+        params = BY_NAME[cand.effect].params(theta, cand.hyper, ctx, cand.where)
+        chosen.append(Cause(cand.effect, cand.where, params, dict(st), cand=cand, theta=theta))
+    cur = _residual_of(fitter, r, chosen, store=True)
+    if verbose:
+        progress(f"causes {pair[0][0].effect} at {pair[0][0].where} + {pair[1][0].effect} at "
+                 f"{pair[1][0].where} (only together)", True)
+    return cur
+
+
+def _accept(fitter: _Fitter, ctx: Context, best, chosen: list[Cause], banned: set[tuple[str, str]],
+            r: np.ndarray, verbose: bool) -> np.ndarray:
+    """Take the forward step's ``best`` ``(st, cand, theta, params, rival)``: append it to ``chosen``
+    (or replace its rival), re-fit all chosen causes jointly, and undo the step (banning the
+    candidate for good) when the joint refit leaves any cause implausible. Returns the residual
+    (n, n_dof) [N·m] of the causes then chosen."""
+    st, cand, theta, params, rival = best
+    cause = Cause(cand.effect, cand.where, params, {k: float(v) for k, v in st.items()}, cand=cand, theta=theta)
+    old_rival = chosen[rival] if rival is not None else None
+    if rival is not None:
+        chosen[rival] = cause
+    else:
+        chosen.append(cause)
+    cur = _residual_of(fitter, r, chosen, store=True)
+    bad = [c for c in chosen if not BY_NAME[c.effect].plausible(
+        BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where), ctx, c.where)]
+    if bad:  # the joint refit made a cause implausible: undo this step and never retry it
+        if rival is not None:
+            chosen[rival] = old_rival
+        else:
+            chosen.pop()
+        banned.add((cand.effect, cand.where))
+        return _residual_of(fitter, r, chosen, store=True)
+    if verbose:
+        progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
+                 f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
+    return cur
+
+
+def _forward_selection(fitter: _Fitter, ctx: Context, cands: list[Candidate], chosen: list[Cause], r: np.ndarray,
+                       nf: int, sigma: np.ndarray, max_causes: int, verbose: bool) -> None:
+    """Greedy forward selection (module docstring, step 4): at most ``max_causes + 4`` steps, each the
+    best eligible candidate (:func:`_forward_candidates`, :func:`_prefer_simpler`, :func:`_accept`)
+    or, when none is eligible alone, the best pair that is (:func:`_best_pair`); stops when neither
+    is found or ``chosen`` holds ``max_causes``. Fills ``chosen`` in place."""
+    n_dof = r.shape[1]
     cur = r
     banned: set[tuple[str, str]] = set()
     for _ in range(max_causes + 4):
         if len(chosen) >= max_causes:
             break
-        best = None
-        eligible = []
-        fitgood: list = []
-        for cand in cands:
-            if any(c.effect == cand.effect and c.where == cand.where for c in chosen):
-                continue
-            if (cand.effect, cand.where) in banned:
-                continue
-            fam = _family(cand.effect)
-            rival = next((i for i, c in enumerate(chosen) if c.where == cand.where and _family(c.effect) == fam
-                          and fam in FAMILIES), None)
-            base = cur if rival is None else residual_without(rival)
-            k_extra = cand.n_params - (chosen[rival].cand.n_params if rival is not None else 0)
-            others = [c for i, c in enumerate(chosen) if i != rival]
-            overlap = [c for c in others if len(np.intersect1d(c.cand.cols, cand.cols))]
-            etype = BY_NAME[cand.effect]
-            if any(_collinear(cand, c.cand, nf) for c in overlap):
-                continue  # not separable from a cause already named on this joint
-            if overlap:  # re-estimate the causes on the same joints together with the candidate
-                ths = fitter.solve([c.cand for c in others] + [cand])
-                if not _plausible_all(ctx, [c.cand for c in others], ths[:-1]):
-                    continue
-                theta = ths[-1]
-                new = r.copy()
-                for c, th in zip(others, ths[:-1]):
-                    new -= fitter.contribution(c.cand, th, n_dof)
-                contrib = fitter.contribution(cand, theta, n_dof)
-                new -= contrib
-            else:
-                theta = fitter.solve([cand], base)[0]
-                contrib = fitter.contribution(cand, theta, n_dof)
-                new = base - contrib
-            params = etype.params(theta, cand.hyper, ctx, cand.where)
-            if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
-                continue
-            if not etype.plausible(params, ctx, cand.where):
-                continue
-            ref = cur if rival is not None else base
-            st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
-            st["snr"] = _snr(contrib[:nf], sigma)
-            if st["snr"] < MIN_SNR:
-                continue
-            if rival is not None and k_extra <= 0 and st["delta_bic"] >= 0:
-                continue
-            if rival is None and st["delta_bic"] < -BIC_MARGIN:
-                fitgood.append((st["delta_bic"], cand))
-            if os.environ.get("HIRO_DEBUG_SEL"):
-                print("     ", cand.effect, cand.where, {k: round(v, 2) for k, v in st.items()})
-            if not _eligible(st, k_extra, len(r) - nf):
-                continue
-            if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
-                continue  # a richer law of the same family must earn its parameters on held-out data
-            st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, len(r) - nf))
-            eligible.append((st, cand, theta, params, rival))
-            if best is None or st["heldout_score"] < best[0]["heldout_score"]:
-                best = eligible[-1]
+        best, eligible, fitgood = _forward_candidates(fitter, ctx, cands, chosen, banned, cur, r, nf, sigma)
         if best is None:
             pair = _best_pair(fitter, ctx, fitgood, cur, nf, sigma, n_dof)
             if pair is None:
                 break
-            for cand, theta, st in pair:
-                params = BY_NAME[cand.effect].params(theta, cand.hyper, ctx, cand.where)
-                chosen.append(Cause(cand.effect, cand.where, params, dict(st), cand=cand, theta=theta))
-            cur = refit()
-            if verbose:
-                progress(f"causes {pair[0][0].effect} at {pair[0][0].where} + {pair[1][0].effect} at "
-                         f"{pair[1][0].where} (only together)", True)
+            cur = _add_pair(fitter, ctx, pair, chosen, r, verbose)
             continue
-        # parsimony: a simpler member of the same family at the same place wins when its held-out
-        # error is within SIMPLER_TOLERANCE of the best one's
-        fam = _family(best[1].effect)
-        for e in eligible:
-            if (e[1].where == best[1].where and _family(e[1].effect) == fam and e[1].n_params < best[1].n_params
-                    and (1 - e[0]["heldout_reduction"]) <= (1 + SIMPLER_TOLERANCE) * (1 - best[0]["heldout_reduction"])):
-                if e[1].n_params < best[1].n_params:
-                    best = e
-        st, cand, theta, params, rival = best
-        cause = Cause(cand.effect, cand.where, params, {k: float(v) for k, v in st.items()}, cand=cand, theta=theta)
-        old_rival = chosen[rival] if rival is not None else None
-        if rival is not None:
-            chosen[rival] = cause
-        else:
-            chosen.append(cause)
-        cur = refit()
-        bad = [c for c in chosen if not BY_NAME[c.effect].plausible(
-            BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where), ctx, c.where)]
-        if bad:  # the joint refit made a cause implausible: undo this step and never retry it
-            if rival is not None:
-                chosen[rival] = old_rival
-            else:
-                chosen.pop()
-            banned.add((cand.effect, cand.where))
-            cur = refit()
-            continue
-        if verbose:
-            progress(f"cause {cand.effect} at {cand.where}: ΔBIC {st['delta_bic']:.1f}, "
-                     f"held-out reduction {100 * st['heldout_reduction']:.1f} %", True)
-    cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
-    # backward pass: drop causes that the others make redundant
+        cur = _accept(fitter, ctx, _prefer_simpler(best, eligible), chosen, banned, r, verbose)
+
+
+def _backward_pass(fitter: _Fitter, ctx: Context, chosen: list[Cause], r: np.ndarray, cur: np.ndarray, nf: int,
+                   sigma: np.ndarray) -> np.ndarray:
+    """Drop, one at a time, a cause the others make redundant: its evidence given the others
+    (:func:`_stats` of the residual without it against ``cur``, n × n_dof [N·m]) is no longer
+    :func:`_eligible`, unless the others need it to stay plausible. Edits ``chosen`` in place;
+    returns the residual of the causes kept."""
     changed = True
     while changed and len(chosen) > 1:
         changed = False
         for i, c in enumerate(chosen):
-            without = residual_without(i)
+            without = _residual_of(fitter, r, [x for j, x in enumerate(chosen) if j != i])
             st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
             if not _eligible(st, c.cand.n_params, len(r) - nf):
                 rest = [x.cand for j, x in enumerate(chosen) if j != i]
                 if not _plausible_all(ctx, rest, fitter.solve(rest)):
                     continue  # the others need it to stay physical: keep it
                 chosen.pop(i)
-                cur = refit()
+                cur = _residual_of(fitter, r, chosen, store=True)
                 changed = True
                 break
-    if len(chosen) > 1:
-        cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
-    # final parameters from the joint refit, evidence of each cause given the others
-    cur = refit()
+    return cur
+
+
+def _final_evidence(fitter: _Fitter, ctx: Context, chosen: list[Cause], r: np.ndarray, nf: int,
+                    sigma: np.ndarray) -> None:
+    """Final parameters from the joint refit and each cause's evidence given the others: its
+    ``params`` (physical units, :func:`param_unit`), :func:`_stats` of the residual without it,
+    ``snr`` (contribution RMS / σ on the fit rows) and ``visible`` (the joints where its
+    contribution reaches the noise ``sigma`` [N·m]). Edits the causes in place."""
+    n_dof = r.shape[1]
+    cur = _residual_of(fitter, r, chosen, store=True)
     for i, c in enumerate(chosen):
         c.params = BY_NAME[c.effect].params(c.theta, c.cand.hyper, ctx, c.where)
-        without = residual_without(i)
+        without = _residual_of(fitter, r, [x for j, x in enumerate(chosen) if j != i])
         st = _stats(without, cur, c.cand.cols, nf, sigma, c.cand.n_params, fitter.ne)
         c.evidence.update({k: float(v) for k, v in st.items()})
         contrib = fitter.contribution(c.cand, c.theta, n_dof)
         c.evidence["snr"] = _snr(contrib[:nf], sigma)
         c.visible = visible_columns(contrib[:nf], sigma)
+
+
+def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
+                  *, max_causes: int = MAX_CAUSES, verbose: bool = False, ne=None) -> list[Cause]:
+    """Greedy forward selection with joint refits, swaps and a final backward pass (module docstring).
+
+    ``r``: nominal residual (n, n_dof) [N·m], fit rows first (``nf`` of them); ``sigma``: noise scale
+    (n_dof,) [N·m]; ``ne``: effective sample sizes (:func:`effective_sizes`). Returns the causes, each
+    with its jointly fitted parameters and its evidence given the others."""
+    fitter = _Fitter(r, nf, sigma, ne)
+    n_dof = r.shape[1]
+    chosen: list[Cause] = []
+
+    def refit() -> np.ndarray:
+        return _residual_of(fitter, r, chosen, store=True)
+
+    _forward_selection(fitter, ctx, cands, chosen, r, nf, sigma, max_causes, verbose)
+    cur = _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
+    cur = _backward_pass(fitter, ctx, chosen, r, cur, nf, sigma)
+    if len(chosen) > 1:
+        _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose)
+    _final_evidence(fitter, ctx, chosen, r, nf, sigma)
     return chosen
 
 
