@@ -1024,18 +1024,10 @@ def _signal_rms(replay: Replay, rows: Data, nf: int, r: np.ndarray, fwd: tuple, 
     return out
 
 
-def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
-             progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
-             keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
-    """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
-    that is the held-out part (instead of the second half of ``log``). Raises
-    :class:`hiro.errors.HiroInputError` on bad input."""
-    from hiro.analyses.diagnosis.replay import concat_logs
-
-    from hiro.analyses.diagnosis.replay import concat_many, sidecar_gravity
-
-    t0 = time.perf_counter()
-
+def _read_logs(log, heldout, progress_on: bool) -> tuple[list[Log], list[Log]]:
+    """The fit logs and the held-out logs, read (:func:`hiro.logfile.read_log`) unless already
+    :class:`Log` objects. ``log``/``heldout``: one path or log, or a list of them (``heldout`` may be
+    None). Returns ``(logs, held_logs)``."""
     def read(x, what):
         if isinstance(x, Log):
             return x
@@ -1045,10 +1037,17 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     logs = [read(x, "log") for x in (log if isinstance(log, (list, tuple)) else [log])]
     held_logs = [] if heldout is None else [read(x, "held-out log") for x in
                                             (heldout if isinstance(heldout, (list, tuple)) else [heldout])]
+    return logs, held_logs
+
+
+def _join_logs(logs: list[Log], held_logs: list[Log], setup, nominal: Replay):
+    """Check every log against the model (joints, gravity [m/s²]: one model must replay them all,
+    else :class:`HiroInputError`) and join them into one log: several fit logs end to end, the
+    held-out logs after them. Returns ``(log, split_at, starts)``: the joined log, the time [s] where
+    the held-out part begins (None when there is no held-out log) and each log's start time [s]."""
+    from hiro.analyses.diagnosis.replay import concat_logs, concat_many, sidecar_gravity
+
     log = logs[0]
-    log_path = ", ".join(str(lg.path) for lg in logs)
-    setup = resolve_model(log, model)
-    nominal = Replay(setup, [s for s in log.sensors if s in log.f])
     for lg in logs + held_logs:
         check_against_model(lg, nominal.skel)
         if not np.allclose(sidecar_gravity(lg), setup.gravity):
@@ -1058,13 +1057,19 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     starts = []
     if len(logs) > 1:  # several logs of one device: one model, one set of causes
         log, starts = concat_many(logs)
-    heldout = None
     if held_logs:
         heldout, hstarts = concat_many(held_logs) if len(held_logs) > 1 else (held_logs[0], [0.0])
         log, split_at = concat_logs(log, heldout)
         starts = (starts or [0.0]) + [split_at + x - float(held_logs[0].t[0]) for x in hstarts]
-    progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
-    data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
+    return log, split_at, starts
+
+
+def _nominal_residual(nominal: Replay, data: Data, progress_on: bool):
+    """The split's rows (fit rows first, then held-out) and the nominal inverse-dynamics residual.
+
+    Returns ``(rows_idx, rows, nf, base, jac, tau_id, r)``: row indices into ``data``, the rows
+    themselves, the number ``nf`` of fit rows, the replay's base dynamics and sensor Jacobians,
+    ``τ_ID`` (n, n_dof) [N·m] and ``r = τ_meas − τ_ID`` (n, n_dof) [N·m]."""
     rows_idx = np.concatenate([data.fit, data.held])
     rows = data.take(rows_idx)
     nf = len(data.fit)
@@ -1072,70 +1077,89 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     base = nominal.base_dynamics(rows.q, rows.dq, rows.ddq)
     jac = nominal.jacobians(rows.q)
     tau_id = nominal.combine(base, jac, rows.F)
-    r = rows.tau - tau_id
-    effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
-    sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
-    n_dof = len(nominal.joints)
-    ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
-    cheap: list[Candidate] = []
-    twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
+    return rows_idx, rows, nf, base, jac, tau_id, rows.tau - tau_id
+
+
+def _add_candidates(ctx: Context, expensive: bool, into: list[Candidate], twins: list) -> list[Candidate]:
+    """Append to ``into`` the candidates of every effect of :data:`LIBRARY` that is (or is not)
+    ``expensive``, with their bounds, skipping the empty ones and the twins (the same regressor
+    up to scale as one already there, recorded in ``twins`` as ``(kept, dropped)``). Returns ``into``."""
     for etype in LIBRARY:
-        if etype.expensive:
+        if etype.expensive != expensive:
             continue
         for c in etype.candidates(ctx):
-            if len(c.cols) and not _twin(c, cheap, twins):
+            if len(c.cols) and not _twin(c, into, twins):
                 c.lb, c.ub = etype.bounds(ctx, c)
-                cheap.append(c)
-    # noise that is not white: its lag-1 correlation and effective sample size, from what neither
-    # the cheap candidates nor a piecewise-constant function of the joint's state explain
-    # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's
-    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive)
+                into.append(c)
+    return into
+
+
+def _screen(nominal: Replay, r: np.ndarray, nf: int, sigma: np.ndarray) -> tuple[set[int], set[str]]:
+    """Screening (module docstring, step 3): the joints whose fit-row residual RMS exceeds
+    :data:`SCREEN_RATIO` σ_j (all joints when there are at most 3) and the sensors with one of their
+    own joints screened. ``r`` (n, n_dof) [N·m], ``sigma`` (n_dof,) [N·m]. Returns ``(joints, sensors)``."""
+    n_dof = r.shape[1]
     ratio = rms(r[:nf], axis=0) / sigma
     screen = set(range(n_dof)) if n_dof <= 3 else {int(i) for i in np.flatnonzero(ratio > SCREEN_RATIO)}
     own = _own_joints(nominal)
-    screen_s = {s for s in nominal.sensors if set(own.get(s, [])) & screen}
-    ctx.screen_cols, ctx.screen_sensors = screen, screen_s
-    progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
-    cands: list[Candidate] = [c for c in cheap if any(int(j) in screen for j in c.cols)]
-    for etype in LIBRARY:
-        if not etype.expensive:
-            continue
-        for c in etype.candidates(ctx):
-            if len(c.cols) and not _twin(c, cands, twins):
-                c.lb, c.ub = etype.bounds(ctx, c)
-                cands.append(c)
+    return screen, {s for s in nominal.sensors if set(own.get(s, [])) & screen}
+
+
+def _eligible_candidates(cands: list[Candidate], data: Data, rows, r: np.ndarray, nf: int, tau_id: np.ndarray,
+                         progress_on: bool) -> list[Candidate]:
+    """Eligibility before selection: a cogging candidate needs periodic support
+    (:func:`periodic_supported`; not on a passive log, where candidate sets are judged on the forward
+    simulation of the held-out blocks and the nominal residual is the free swing's own smooth
+    function of q), a torque saturation support beyond the laws it resembles
+    (:func:`actuator_supported`). ``r``, ``tau_id`` (n, n_dof) [N·m]. Returns the candidates kept."""
     n_before = len(cands)
-    # (not on a passive log: there the candidate sets are judged on the forward simulation of the
-    # held-out blocks, and the nominal residual the support test reads is the free swing's rotor
-    # inertia and friction, a smooth function of q that hides any ripple)
     cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive or periodic_supported(c, rows, r, nf))
              and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
                  f"supported beyond a cubic in q on held-out rows", progress_on)
-    progress(f"{len(cands)} candidates; selecting", progress_on)
+    return cands
+
+
+def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candidate], rows, r: np.ndarray, nf: int,
+            sigma: np.ndarray, ne, screen: set[int], max_causes: int, progress_on: bool):
+    """Selection, the exact check and the ambiguous verdicts. On a passive log the candidate sets are
+    judged on the forward simulation (:func:`_select_passive`); else the greedy selection on the
+    residual ``r`` (n, n_dof) [N·m] (:func:`select_causes`), rerun with 3 more causes when the cap is
+    reached to say what it left out, then :func:`exact_prune` on the replay of the extended model.
+    Returns ``(causes, ambiguous, left_out)``; ``left_out``: sorted ``(effect, where)``."""
     left_out: list = []
     if data.passive:
         from hiro.analyses.diagnosis.verdicts import ambiguous_sets
 
         causes, alts = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
-        ambiguous = ambiguous_sets(causes, alts)
-    else:
-        from hiro.analyses.diagnosis.verdicts import ambiguous_swaps
+        return causes, ambiguous_sets(causes, alts), left_out
+    from hiro.analyses.diagnosis.verdicts import ambiguous_swaps
 
-        if ne is not None:
-            progress("effective sample size per joint (fit): " + ", ".join(
-                f"{nominal.joints[i]} {ne[0][i]:.0f}" for i in range(n_dof) if i in screen) + f" of {nf}", progress_on)
-        causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on, ne=ne)
-        if len(causes) >= max_causes:
-            more = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes + 3, ne=ne)
-            left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
-        causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
-        ambiguous = ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma)
-    ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
-    # ---- extended model and replays
-    from hiro.analyses.diagnosis.verdicts import partial_causes, unexplained, verdicts
+    n_dof = r.shape[1]
+    if ne is not None:
+        progress("effective sample size per joint (fit): " + ", ".join(
+            f"{nominal.joints[i]} {ne[0][i]:.0f}" for i in range(n_dof) if i in screen) + f" of {nf}", progress_on)
+    causes = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes, verbose=progress_on, ne=ne)
+    if len(causes) >= max_causes:
+        more = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes + 3, ne=ne)
+        left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
+    causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
+    return causes, ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma), left_out
 
+
+def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause], rows, nf: int, sigma: np.ndarray,
+                          ne, progress_on: bool):
+    """The extended model's residual and the ``unexplained`` verdicts (:func:`verdicts.unexplained`).
+
+    The noise scale ``sigma`` (n_dof,) [N·m] is the one with a short-period ripple in q removed when
+    :func:`noise_model` has it, widened on the flagged joints by the model's stated tolerance
+    (:func:`tolerance.tolerance_scale`). A cause that only nibbles at a residual it leaves
+    unexplained is moved into that residual (not on a passive log, where causes are chosen on the
+    forward simulation). Returns ``(causes, extended, r_ext, unexpl)``; ``r_ext`` (n, n_dof) [N·m]."""
+    from hiro.analyses.diagnosis.verdicts import partial_causes, unexplained
+
+    n_dof = len(nominal.joints)
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
     r_ext = extended.residual(rows)
@@ -1151,8 +1175,6 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
         for u in unexpl:
             u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
-    # a cause that only nibbles at a residual it leaves unexplained is not a cause of it
-    # (not on a passive log: there causes are chosen on the forward simulation, not on this residual)
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
     if drop:
         for c in drop:
@@ -1166,19 +1188,14 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                      for c in drop if c.where == u["where"]]
             if tried:
                 u["partly_fitted_by"] = tried
-    f_nom = nominal.forward(data, "held")
-    f_ext = extended.forward(data, "held")
-    f_all = nominal.forward(data, "all") if data.passive else None
-    s_nom = nominal.sensor_residual(rows, r, jac)
-    s_ext = extended.sensor_residual(rows, r_ext)
-    nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
-    ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
-    for i, j in enumerate(nominal.joints):
-        nom["tau"][j]["noise"] = float(sigma[i])
-        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i,
-                                                [s for s in own if i in own[s] and s in rows.F])
-        nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
-    # per-cause gain on its joints (held-out, tau) and headline gain
+    return causes, extended, r_ext, unexpl
+
+
+def _cause_gains(setup, nominal: Replay, data: Data, causes: list[Cause], r: np.ndarray, r_ext: np.ndarray,
+                 nf: int) -> None:
+    """Each cause's gain given the other causes, set on ``c.gain``: on a passive log the held-out
+    RMS [rad] of the forward simulation without and with it (:func:`output_error.forward_error`);
+    else the held-out torque RMS [N·m] of its visible joints in ``r`` and ``r_ext`` (n, n_dof)."""
     for c in causes:
         if data.passive:
             from hiro.analyses.diagnosis.output_error import forward_error
@@ -1194,6 +1211,14 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
         c.gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols], "heldout_rms_before": b,
                   "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0}
+
+
+def _headline_gain(nominal: Replay, data: Data, causes: list[Cause], r: np.ndarray, r_ext: np.ndarray, nf: int,
+                   f_nom: tuple, f_ext: tuple) -> dict:
+    """The headline gain (module docstring, step 6): held-out RMS before/after and the reduction,
+    of the forward-simulated position [rad] on a passive log, else of the joint torque [N·m] on the
+    joints where a cause shows (all joints when there is none)."""
+    n_dof = len(nominal.joints)
     if data.passive and len(f_nom[1]):
         b, a = float(rms(f_nom[1])), float(rms(f_ext[1]))
         gain = {"signal": "q_forward", "unit": "rad", "joints": list(nominal.joints)}
@@ -1202,6 +1227,74 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         b, a = float(rms(r[nf:][:, cols])), float(rms(r_ext[nf:][:, cols]))
         gain = {"signal": "tau", "unit": "N m", "joints": [nominal.joints[i] for i in cols]}
     gain.update({"heldout_rms_before": b, "heldout_rms_after": a, "reduction": (1 - a / b) if b > 0 else 0.0})
+    return gain
+
+
+def _nominal_summary(nominal: Replay, rows, nf: int, r: np.ndarray, f_nom: tuple, f_all, s_nom,
+                     sigma: np.ndarray) -> dict:
+    """The nominal model's residual summary (:func:`_signal_rms`) with, per joint, its noise scale
+    σ [N·m], the residual's structure against the state and its main frequency [Hz] on the fit rows."""
+    own = _own_joints(nominal)
+    nom = _signal_rms(nominal, rows, nf, r, f_nom, f_all, s_nom)
+    for i, j in enumerate(nominal.joints):
+        nom["tau"][j]["noise"] = float(sigma[i])
+        nom["tau"][j]["structure"] = _structure(rows.take(np.arange(nf)), r[:nf], i,
+                                                [s for s in own if i in own[s] and s in rows.F])
+        nom["tau"][j]["main_frequency_hz"] = _main_frequency(rows.t[:nf], r[:nf, i])
+    return nom
+
+
+def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
+             progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
+             keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
+    """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
+    that is the held-out part (instead of the second half of ``log``). Raises
+    :class:`hiro.errors.HiroInputError` on bad input."""
+    from hiro.analyses.diagnosis.verdicts import verdicts
+
+    t0 = time.perf_counter()
+    logs, held_logs = _read_logs(log, heldout, progress_on)
+    log = logs[0]
+    log_path = ", ".join(str(lg.path) for lg in logs)
+    setup = resolve_model(log, model)
+    nominal = Replay(setup, [s for s in log.sensors if s in log.f])
+    log, split_at, starts = _join_logs(logs, held_logs, setup, nominal)
+    progress(f"model {setup.name}: {len(nominal.joints)} joints, {len(nominal.sensors)} sensors", progress_on)
+    # ---- split and nominal residual
+    data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
+    rows_idx, rows, nf, base, jac, tau_id, r = _nominal_residual(nominal, data, progress_on)
+    effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
+    sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
+    ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
+    # ---- noise that is not white: its lag-1 correlation and effective sample size, from what neither
+    # the cheap candidates nor a piecewise-constant function of the joint's state explain
+    # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's
+    twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
+    cheap = _add_candidates(ctx, False, [], twins)
+    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive)
+    # ---- screening, candidates, eligibility
+    screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
+    ctx.screen_cols = screen
+    progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
+    cands = _add_candidates(ctx, True, [c for c in cheap if any(int(j) in screen for j in c.cols)], twins)
+    cands = _eligible_candidates(cands, data, rows, r, nf, tau_id, progress_on)
+    progress(f"{len(cands)} candidates; selecting", progress_on)
+    # ---- selection, exact check, verdicts
+    causes, ambiguous, left_out = _select(setup, nominal, data, ctx, cands, rows, r, nf, sigma, ne, screen,
+                                          max_causes, progress_on)
+    ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
+    causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
+                                                            progress_on)
+    # ---- replays and gain
+    f_nom = nominal.forward(data, "held")
+    f_ext = extended.forward(data, "held")
+    f_all = nominal.forward(data, "all") if data.passive else None
+    s_nom = nominal.sensor_residual(rows, r, jac)
+    s_ext = extended.sensor_residual(rows, r_ext)
+    nom = _nominal_summary(nominal, rows, nf, r, f_nom, f_all, s_nom, sigma)
+    ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
+    _cause_gains(setup, nominal, data, causes, r, r_ext, nf)
+    gain = _headline_gain(nominal, data, causes, r, r_ext, nf, f_nom, f_ext)
     info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf),
             "rows_log": int(len(log.t)), "rows_analysable": int(data.n_analysable), "max_rows_per_part": int(max_rows),
             "t_split": data.t_split, "gravity": list(setup.gravity), "tool_pose": setup.tool_pose,
