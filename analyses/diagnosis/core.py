@@ -1244,6 +1244,41 @@ def _nominal_summary(nominal: Replay, rows, nf: int, r: np.ndarray, f_nom: tuple
     return nom
 
 
+def _run_info(log: Log, data: Data, setup, nominal: Replay, rows_idx: np.ndarray, nf: int, max_rows: int,
+              screen: set[int], cands: list[Candidate], t0: float) -> dict:
+    """The report's ``info`` head: row counts (fit, held-out, log, analysable, cap per part), the
+    split time [s], gravity [m/s²], tool pose, passive flag, sample period ``dt`` [s], screened
+    joints, number of candidates, seconds so far (from ``t0``, :func:`time.perf_counter`), the
+    derivative filter and the selection criteria."""
+    return {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf),
+            "rows_log": int(len(log.t)), "rows_analysable": int(data.n_analysable), "max_rows_per_part": int(max_rows),
+            "t_split": data.t_split, "gravity": list(setup.gravity), "tool_pose": setup.tool_pose,
+            "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
+            "candidates": len(cands), "seconds": time.perf_counter() - t0,
+            "filter": f"Savitzky-Golay cubic, window {sg_window(data.dt)} samples ({sg_window(data.dt) * data.dt:.3g} s)",
+            "criteria": {"bic_margin": BIC_MARGIN, "min_heldout_reduction": MIN_REDUCTION}}
+
+
+def _data_info(logs: list[Log], held_logs: list[Log], data: Data, nominal: Replay, left_out: list, rho1: np.ndarray,
+               ne) -> dict:
+    """The report's ``info`` tail: the held-out and fit log paths, the candidates the cause cap left
+    out, the split (and its warning), the noise's lag-1 correlation per joint and, when known, the
+    effective sample sizes per joint on the fit and held-out rows."""
+    info: dict = {}
+    if held_logs:
+        info["heldout_log"] = ", ".join(str(lg.path) for lg in held_logs)
+    info["logs"] = [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]
+    info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
+    info["split"] = data.split
+    if data.split_warning:
+        info["split_warning"] = data.split_warning
+    info["noise_lag1_correlation"] = {j: float(rho1[i]) for i, j in enumerate(nominal.joints)}
+    if ne is not None:
+        info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},
+                                     "heldout": {j: float(ne[1][i]) for i, j in enumerate(nominal.joints)}}
+    return info
+
+
 def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout: str | Path | Log | None = None,
              progress_on: bool = False, max_rows: int = MAX_ROWS, max_causes: int = MAX_CAUSES,
              keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
@@ -1295,13 +1330,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     ext = _signal_rms(extended, rows, nf, r_ext, f_ext, None, s_ext)
     _cause_gains(setup, nominal, data, causes, r, r_ext, nf)
     gain = _headline_gain(nominal, data, causes, r, r_ext, nf, f_nom, f_ext)
-    info = {"rows_fit": int(nf), "rows_heldout": int(len(rows_idx) - nf),
-            "rows_log": int(len(log.t)), "rows_analysable": int(data.n_analysable), "max_rows_per_part": int(max_rows),
-            "t_split": data.t_split, "gravity": list(setup.gravity), "tool_pose": setup.tool_pose,
-            "passive": data.passive, "dt": data.dt, "screened": [nominal.joints[i] for i in sorted(screen)],
-            "candidates": len(cands), "seconds": time.perf_counter() - t0,
-            "filter": f"Savitzky-Golay cubic, window {sg_window(data.dt)} samples ({sg_window(data.dt) * data.dt:.3g} s)",
-            "criteria": {"bic_margin": BIC_MARGIN, "min_heldout_reduction": MIN_REDUCTION}}
+    info = _run_info(log, data, setup, nominal, rows_idx, nf, max_rows, screen, cands, t0)
     series = {}
     if keep_series:
         series = {"t": rows.t, "nf": nf, "r": r, "r_ext": r_ext, "dq": rows.dq, "q": rows.q, "sigma": sigma,
@@ -1310,19 +1339,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     if baseline is not None:
         info["baseline"] = _baseline(baseline, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs=(
             [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]))
-    if held_logs:
-        info["heldout_log"] = ", ".join(str(lg.path) for lg in held_logs)
-    info["logs"] = [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]
+    info.update(_data_info(logs, held_logs, data, nominal, left_out, rho1, ne))
     if len(info["logs"]) > 1 and len(f_nom[1]):
         gain["per_log"] = _per_log(f_nom, f_ext, starts or [0.0], info["logs"]) if data.passive else {}
-    info["left_out_by_cap"] = [{"effect": e, "where": w} for e, w in left_out]
-    info["split"] = data.split
-    if data.split_warning:
-        info["split_warning"] = data.split_warning
-    info["noise_lag1_correlation"] = {j: float(rho1[i]) for i, j in enumerate(nominal.joints)}
-    if ne is not None:
-        info["effective_samples"] = {"fit": {j: float(ne[0][i]) for i, j in enumerate(nominal.joints)},
-                                     "heldout": {j: float(ne[1][i]) for i, j in enumerate(nominal.joints)}}
     diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,
                      {"model": _extended_summary(causes), **ext}, gain, info, series,
                      verdicts=verdicts(causes, unexpl, ambiguous), unexplained=unexpl, ambiguous=ambiguous)
