@@ -841,6 +841,47 @@ def _total(r_new: np.ndarray, nf: int, k: int, ne=None) -> tuple[float, float]:
     return float(np.sum(n_f * np.log(rss_f)) + k * kf), float(np.sum(n_h * np.log(rss_h)))
 
 
+def _candidates_residual(fitter: _Fitter, r: np.ndarray, cs: list[Candidate]):
+    """The residual (n, n_dof) [N·m] left by the candidates ``cs`` fitted jointly on the fit rows of
+    ``r``, and their parameter vectors: ``(r − Σ Φ_c θ_c, thetas)``."""
+    ths = fitter.solve([c for c in cs])
+    out = r.copy()
+    for c, th in zip(cs, ths):
+        out -= fitter.contribution(c, th, r.shape[1])
+    return out, ths
+
+
+def _best_single_swap(fitter: _Fitter, ctx: Context, cands: list[Candidate], chosen: list[Cause], r: np.ndarray,
+                      nf: int, sigma: np.ndarray, k_now: int, bic_now: float, ho_now: float):
+    """The best replacement of one chosen cause by a candidate sharing one of its joints: all causes
+    re-fitted jointly must stay plausible, the new one reach :data:`MIN_SNR`, not be a richer law of
+    the replaced one's family at its place, lower the total fit BIC (:func:`_total`, ``k_now``
+    parameters now, ``bic_now``) by 2 and the held-out total ``ho_now`` by :data:`BIC_MARGIN`.
+    Returns ``(bic, i, cand)`` of the lowest BIC, or None."""
+    best = None
+    for i, old in enumerate(chosen):
+        for cand in cands:
+            if any(c.cand is cand for c in chosen) or not len(np.intersect1d(cand.cols, old.cand.cols)):
+                continue
+            cs = [c.cand for c in chosen]
+            cs[i] = cand
+            if len({(c.effect, c.where) for c in cs}) < len(cs):
+                continue
+            new, ths = _candidates_residual(fitter, r, cs)
+            if not _plausible_all(ctx, cs, ths):
+                continue
+            contrib = fitter.contribution(cand, ths[i], r.shape[1])
+            if _snr(contrib[:nf], sigma) < MIN_SNR:
+                continue
+            if (cand.where == old.where and _family(cand.effect) == _family(old.effect)
+                    and cand.n_params > old.cand.n_params):
+                continue  # a richer law of the same family: the forward step's parsimony rule decides
+            bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params, fitter.ne)
+            if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
+                best = (bic, i, cand)
+    return best
+
+
 def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, rounds: int = 3):
     """Replace a chosen cause by another candidate on the same joints when that lowers the fit BIC
     of the whole residual without worsening the held-out part (escapes greedy local optima, e.g.
@@ -850,36 +891,12 @@ def _swap_pass(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, refit, verbose, 
         return cur
 
     def residual_of(cs):
-        ths = fitter.solve([c for c in cs])
-        out = r.copy()
-        for c, th in zip(cs, ths):
-            out -= fitter.contribution(c, th, n_dof)
-        return out, ths
+        return _candidates_residual(fitter, r, cs)
 
     for _ in range(rounds):
         k_now = sum(c.cand.n_params for c in chosen)
         bic_now, ho_now = _total(cur, nf, k_now, fitter.ne)
-        best = None
-        for i, old in enumerate(chosen):
-            for cand in cands:
-                if any(c.cand is cand for c in chosen) or not len(np.intersect1d(cand.cols, old.cand.cols)):
-                    continue
-                cs = [c.cand for c in chosen]
-                cs[i] = cand
-                if len({(c.effect, c.where) for c in cs}) < len(cs):
-                    continue
-                new, ths = residual_of(cs)
-                if not _plausible_all(ctx, cs, ths):
-                    continue
-                contrib = fitter.contribution(cand, ths[i], n_dof)
-                if _snr(contrib[:nf], sigma) < MIN_SNR:
-                    continue
-                if (cand.where == old.where and _family(cand.effect) == _family(old.effect)
-                        and cand.n_params > old.cand.n_params):
-                    continue  # a richer law of the same family: the forward step's parsimony rule decides
-                bic, ho = _total(new, nf, k_now - old.cand.n_params + cand.n_params, fitter.ne)
-                if bic < bic_now - 2.0 and ho < ho_now - BIC_MARGIN and (best is None or bic < best[0]):
-                    best = (bic, i, cand)
+        best = _best_single_swap(fitter, ctx, cands, chosen, r, nf, sigma, k_now, bic_now, ho_now)
         if best is None and len(chosen) >= 2:
             best = _pair_swap(fitter, ctx, cands, chosen, r, nf, sigma, n_dof, bic_now, ho_now, residual_of)
             if best is not None:
