@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import math
 import time
-import tomllib
 import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,7 +64,7 @@ from hiro.analyses.region import sample_region
 from hiro.analyses.search import Objective, PopulationMap, differential_evolution
 from hiro.analyses.toolwrite import finite, pose_json
 from hiro.errors import HiroInputError
-from hiro.params import load_params, value
+from hiro.params import load_params, read_toml, value
 from hiro.tooldesc import ToolSpec, load_tool
 
 BIG = 1.0e4
@@ -124,10 +123,7 @@ def load_spec(path: str | Path, contacts: list[str], current: dict[str, np.ndarr
     path = Path(path)
     if not path.is_file():
         raise HiroInputError(f"--contacts {path}: no such file")
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise HiroInputError(f"--contacts {path}: not valid TOML ({exc})") from None
+    raw = read_toml(path, label=f"--contacts {path}")
     unknown = set(raw) - {"contacts"}
     if unknown:
         raise HiroInputError(f"--contacts {path}: unknown key {sorted(unknown)[0]!r} (only [contacts.<name>] tables)")
@@ -212,10 +208,7 @@ def load_wrenches(path: str | Path) -> list[Wrench]:
     path = Path(path)
     if not path.is_file():
         raise HiroInputError(f"--wrenches {path}: no such file")
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise HiroInputError(f"--wrenches {path}: not valid TOML ({exc})") from None
+    raw = read_toml(path, label=f"--wrenches {path}")
     bad = set(raw) - {"frame", "weight", "wrench"}
     if bad:
         raise HiroInputError(f"--wrenches {path}: unknown key {sorted(bad)[0]!r} (frame, weight, [[wrench]])")

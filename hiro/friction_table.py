@@ -17,13 +17,13 @@ interpolates linearly; outside the table the end values hold.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from hiro.errors import HiroInputError
+from hiro.params import read_toml
 
 
 class FrictionTableError(HiroInputError):
@@ -62,12 +62,7 @@ class FrictionTable:
 
 def load_friction_table(path: str | Path, known_joints=None) -> FrictionTable:
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FrictionTableError(f"{path}: no such friction table") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise FrictionTableError(f"{path}: not valid TOML ({exc})") from None
+    data = read_toml(path, error=FrictionTableError, missing="no such friction table")
     tables = data.get("joints")
     if not isinstance(tables, dict) or not tables:
         raise FrictionTableError(f"{path}: needs [joints.<name>] tables with q_deg, forward, reverse")

@@ -43,7 +43,6 @@ is ``J_c = J_act − J_dep A_dep⁺ A_act`` (q̇_dep = −A_dep⁺ A_act q̇_act
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +51,7 @@ import numpy as np
 
 from hiro.errors import HiroInputError
 from hiro.model import load_skeleton, validate_urdf
+from hiro.params import read_toml
 
 BUILTIN = {"seven-dof-haptic": "seven_dof_haptic", "two-dof-haptic": "two_dof_haptic",
            "urological-5dof": "urological_5dof"}
@@ -145,10 +145,7 @@ def load_mechanism(name: str | Path) -> MechanismSpec:
     side = urdf.with_suffix(".toml")
     if not side.is_file():
         raise MechanismError(f"{side}: missing TOML sidecar for {urdf.name} (its [mechanism] table and [[loops]])")
-    try:
-        raw = tomllib.loads(side.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise MechanismError(f"{side}: not valid TOML ({exc})") from None
+    raw = read_toml(side, error=MechanismError)
     mt = raw.get("mechanism")
     if not isinstance(mt, dict):
         raise MechanismError(f"{side}: missing [mechanism] table")

@@ -51,6 +51,19 @@ def _walk(table: dict, prefix: str, out: dict[str, Any], path: Path) -> None:
             out[name] = val
 
 
+def read_toml(path: str | Path, *, error: type[HiroInputError] = HiroInputError, label: str | None = None,
+              missing: str = "no such file") -> dict:
+    """The TOML file at ``path`` as a dict; a missing file, bytes that are not UTF-8 or text that is
+    not TOML raise ``error`` with one line naming it (``label``, default the path)."""
+    name = label if label is not None else str(path)
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"{name}: {missing}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{name}: not valid TOML ({exc})") from None
+
+
 def load_params(path: str | Path | None = None) -> dict[str, Any]:
     """Load a parameter file into a flat dict ``"section.key" -> Param`` (plain values stay plain).
 
@@ -58,12 +71,7 @@ def load_params(path: str | Path | None = None) -> dict[str, Any]:
     a known provenance tag.
     """
     path = Path(path) if path is not None else params_dir() / "hiro3.toml"
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise HiroInputError(f"{path}: no such parameter file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise HiroInputError(f"{path}: not valid TOML ({exc})") from None
+    data = read_toml(path, missing="no such parameter file")
     out: dict[str, Any] = {}
     _walk(data, "", out, path)
     return out

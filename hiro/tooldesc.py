@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +33,7 @@ import numpy as np
 from hiro import rotations
 from hiro.errors import ToolDescriptionError
 from hiro.model import load_skeleton, validate_urdf
+from hiro.params import read_toml
 
 BUILTIN_TOOLS = ("knife", "tweezers")
 CONTACT_RE = re.compile(r"^contact_(\d+)$")
@@ -217,10 +217,7 @@ def load_tool(tool: str | Path, *, require_pose: bool = True) -> ToolSpec:
         raise ToolDescriptionError(str(exc)) from None
     if not sidecar.exists():
         raise ToolDescriptionError(f"{sidecar}: missing TOML sidecar for {urdf.name} (pose, working region)")
-    try:
-        raw = tomllib.loads(sidecar.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as exc:
-        raise ToolDescriptionError(f"{sidecar}: not valid TOML ({exc})") from None
+    raw = read_toml(sidecar, error=ToolDescriptionError)
     check_schema(raw, sidecar)
     name = str(raw.get("tool", {}).get("name", urdf.stem))
 

@@ -173,3 +173,35 @@ def test_argument_errors_are_one_line_exit_2(capsys, argv, needle):
         main(argv)
     err = capsys.readouterr().err
     assert e.value.code == 2 and err.count("\n") == 1 and needle in err and "usage:" not in err, err
+
+
+def test_binary_toml_files_are_one_line_naming_the_file(tmp_path):
+    """Every TOML reader (parameters, tool and mechanism sidecars, friction tables) answers bytes that
+    are not UTF-8 with its own input error naming the file, not a UnicodeDecodeError."""
+    import shutil
+    from pathlib import Path
+
+    import hiro
+    from hiro.errors import ToolDescriptionError
+    from hiro.friction_table import FrictionTableError, load_friction_table
+    from hiro.mechanism import MechanismError, load_mechanism
+    from hiro.params import load_params
+    from hiro.tooldesc import load_tool
+
+    junk = b"\x00\xff\xfe[joints]\n"
+    (tmp_path / "p.toml").write_bytes(junk)
+    with pytest.raises(HiroInputError, match=r"p\.toml: not valid TOML"):
+        load_params(tmp_path / "p.toml")
+    with pytest.raises(FrictionTableError, match=r"p\.toml: not valid TOML"):
+        load_friction_table(tmp_path / "p.toml")
+    tools = Path(hiro.__file__).resolve().parent.parent / "tools"
+    shutil.copy(tools / "knife.urdf", tmp_path / "knife.urdf")
+    (tmp_path / "knife.toml").write_bytes(junk)
+    with pytest.raises(ToolDescriptionError, match=r"knife\.toml: not valid TOML"):
+        load_tool(tmp_path / "knife.urdf")
+    from hiro.mechanism import resolve
+    urdf = resolve("two-dof-haptic")
+    shutil.copy(urdf, tmp_path / "m.urdf")
+    (tmp_path / "m.toml").write_bytes(junk)
+    with pytest.raises(MechanismError, match=r"m\.toml: not valid TOML"):
+        load_mechanism(tmp_path / "m.urdf")
