@@ -1,11 +1,26 @@
 """The ``stribeck_friction`` effect (see :mod:`hiro.analyses.diagnosis.effects` for the table of laws,
-ranges and how each is put into the model)."""
+ranges and how each is put into the model).
+
+The hump ``(f_s − f_c) e^{−(q̇/v_s)²} s(q̇)`` lives at ``|q̇| ≲ v_s``, which a joint crosses in
+``2 v_s / |q̈|`` (a few milliseconds at a reversal): faster than the acceleration filter, so in the
+inverse-dynamics residual it shows through the filter's kernel (:mod:`hiro.analyses.diagnosis.filtered`,
+eq. 1). Its regressor column is therefore ``g * (e^{−(q̇/v_s)²} s(q̇))``, in the candidates and in
+the extended model's inverse dynamics alike (a forward simulation applies the law as it is). The
+Coulomb column ``s(q̇)`` is the :mod:`coulomb` effect's own, so that a Coulomb friction is exactly
+a Stribeck friction without hump (nested laws: the parsimony rules compare like with like).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
 from hiro.analyses.diagnosis.effects.base import EffectType, STRIBECK_VS, _col_term, _local, smooth_sign
+from hiro.analyses.diagnosis.filtered import through_filter
+
+
+def hump_shape(dq: np.ndarray, vs: float) -> np.ndarray:
+    """``e^{−(q̇/v_s)²} s(q̇)`` (same shape as ``dq`` [rad/s]), the unit Stribeck hump."""
+    return np.exp(-(dq / vs) ** 2) * smooth_sign(dq)
 
 
 class Stribeck(EffectType):
@@ -16,8 +31,9 @@ class Stribeck(EffectType):
         out = []
         for j in range(len(ctx.replay.joints)):
             s = smooth_sign(d.dq[:, j])
-            for vs in STRIBECK_VS:
-                out.append(_local(ctx, self.name, j, [s, s * np.exp(-(d.dq[:, j] / vs) ** 2)], 3, {"v_s": vs}))
+            humps = through_filter(d, lambda q, dq, j=j: np.stack([hump_shape(dq[:, j], vs) for vs in STRIBECK_VS], -1))
+            for i, vs in enumerate(STRIBECK_VS):
+                out.append(_local(ctx, self.name, j, [s, humps[:, i]], 3, {"v_s": vs}))
         return out
 
     def params(self, theta, hyper, ctx, where):
@@ -34,4 +50,4 @@ class Stribeck(EffectType):
         corr.coulomb[j] += p["f_c"]
         hump, vs = p["f_s"] - p["f_c"], p["v_s"]
         corr.extra_terms.append(_col_term(j, len(corr.joints),
-                                            lambda d: hump * np.exp(-(d.dq[:, j] / vs) ** 2) * smooth_sign(d.dq[:, j])))
+                                            lambda d: hump * through_filter(d, lambda q, dq: hump_shape(dq[:, j], vs))))

@@ -1,0 +1,67 @@
+"""A regressor seen through the acceleration filter: how an effect faster than the filter shows in ``r``.
+
+The residual ``r = τ_meas − τ_ID(q̂, q̂̇, q̂̈)`` uses the Savitzky-Golay acceleration ``q̂̈ = h₂ * q``
+(:func:`hiro.analyses.diagnosis.replay._sg`, window ``w`` samples). ``h₂`` annihilates constants
+and ramps, so ``h₂ * q = g * q̈`` with ``g`` the filter's *acceleration kernel* (a smoothing
+kernel of unit sum over the window). With the plant ``M q̈ = τ − h − F`` and ``M`` nearly constant
+over one window (50 ms)::
+
+    r = τ − M (g * q̈) − h = g * F + (1 − g) * (τ − h)   ≈   g * F                         (1)
+
+since the controller's torque is smooth over a window. An extra torque ``F`` that changes on the
+time scale of the window (a Stribeck hump crossed in a few milliseconds at a velocity reversal:
+``Δt ≈ 2 v_s / |q̈|``, 5-20 ms on the pendulum at ``v_s`` = 0.05-0.2 rad/s) appears in ``r`` as
+``g * F``, spread over the window, not as ``F``; a regressor compared with ``r`` must go through
+the same filter. On the adversarial pendulum (seed 276555, ``v_s`` = 0.2 rad/s) the drawn law
+evaluated on the true velocity explains 5 % of ``r``'s variance unfiltered (corr 0.71) and 91 %
+through ``g`` (corr 0.95). For an effect slow against the window ``g * F ≈ F``.
+
+:func:`through_filter` computes ``g * F`` at the rows of a :class:`~hiro.analyses.diagnosis.replay.Data`
+by applying the *same* filter to the double integral of ``F`` on the full-rate series (per run of
+consecutive samples, as the data were filtered), which is ``g * F`` exactly up to the filter's
+edge handling (the half windows at run edges are not analysed rows).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+
+def acceleration_kernel(x: np.ndarray, dt: float) -> np.ndarray:
+    """``g * x`` along axis 0 for one run of uniform samples ``x`` (n,) or (n, m) [any unit]: the
+    Savitzky-Golay second derivative (the diagnosis' own filter) of ``x`` integrated twice."""
+    from hiro.analyses.diagnosis.replay import _sg
+
+    x = np.asarray(x, float)
+    mean = x.mean(axis=0)
+    # integrate twice (the constant part separately: its double integral is a parabola, exact for
+    # the cubic filter, and keeping it out of the sums keeps them small)
+    X = np.cumsum(np.cumsum(x - mean, axis=0), axis=0) * dt * dt
+    return _sg(X, dt, 2) + mean
+
+
+def _runs(t: np.ndarray, dt: float) -> list[tuple[int, int]]:
+    """Runs ``[a, b)`` of consecutive samples of the full series (a gap: a step above 1.5 dt)."""
+    cut = np.flatnonzero(np.diff(t) > 1.5 * dt) + 1
+    edges = np.concatenate([[0], cut, [len(t)]])
+    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def through_filter(d, fn: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.ndarray:
+    """``g * F`` at the rows of ``d`` (eq. 1), ``F = fn(q, q̇)`` evaluated on the full-rate filtered
+    series ``d.full_q, d.full_dq`` (n_full, n_dof) and returning (n_full,) or (n_full, m); returns
+    (len(d.t),) or (len(d.t), m). A one-row ``d`` (the state of a forward simulation, where the
+    law acts as it is) gets ``fn`` itself."""
+    if len(d.t) <= 1 or d.full_t is None or len(d.full_t) < 2:
+        return fn(d.q, d.dq)
+    full = np.asarray(fn(d.full_q, d.full_dq), float)
+    out = np.empty_like(full)
+    for a, b in _runs(d.full_t, d.dt):
+        if b - a > 4:
+            out[a:b] = acceleration_kernel(full[a:b], d.dt)
+        else:
+            out[a:b] = full[a:b]
+    pos = np.clip(np.searchsorted(d.full_t, d.t - 0.25 * d.dt), 0, len(d.full_t) - 1)
+    return out[pos]
