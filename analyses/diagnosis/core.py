@@ -1151,7 +1151,7 @@ def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candid
 
         causes, alts = _select_passive(setup, nominal, data, ctx, cands, r, nf, sigma, max_causes, progress_on)
         return causes, ambiguous_sets(causes, alts), left_out
-    from hiro.analyses.diagnosis.verdicts import ambiguous_swaps
+    from hiro.analyses.diagnosis.verdicts import ambiguous_hump, ambiguous_swaps
 
     n_dof = r.shape[1]
     if ne is not None:
@@ -1162,7 +1162,9 @@ def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candid
         more = select_causes(ctx, cands, r, nf, sigma, max_causes=max_causes + 3, ne=ne)
         left_out = sorted({(c.effect, c.where) for c in more} - {(c.effect, c.where) for c in causes})
     causes = exact_prune(setup, nominal.sensors, ctx, causes, r, rows, nf, sigma, cands=cands, verbose=progress_on)
-    return causes, ambiguous_swaps(_Fitter(r, nf, sigma, ne), ctx, cands, causes, r, nf, sigma), left_out
+    fitter = _Fitter(r, nf, sigma, ne)
+    return causes, (ambiguous_swaps(fitter, ctx, cands, causes, r, nf, sigma)
+                    + ambiguous_hump(fitter, ctx, cands, causes, r, nf, sigma)), left_out
 
 
 def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause], rows, nf: int, sigma: np.ndarray,

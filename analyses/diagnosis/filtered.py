@@ -20,6 +20,11 @@ through ``g`` (corr 0.95). For an effect slow against the window ``g * F ≈ F``
 by applying the *same* filter to the double integral of ``F`` on the full-rate series (per run of
 consecutive samples, as the data were filtered), which is ``g * F`` exactly up to the filter's
 edge handling (the half windows at run edges are not analysed rows).
+
+The same holds for the fastest velocity law of all, Coulomb friction's flip of sign at a reversal
+(:func:`sign_seen`): the Coulomb column is ``g * s(q̇)``, and every law nested on it (the Stribeck
+friction's Coulomb part) uses that same column, so that a richer law is never credited with the
+filter's spreading of a plain Coulomb flip.
 """
 
 from __future__ import annotations
@@ -65,3 +70,22 @@ def through_filter(d, fn: Callable[[np.ndarray, np.ndarray], np.ndarray]) -> np.
             out[a:b] = full[a:b]
     pos = np.clip(np.searchsorted(d.full_t, d.t - 0.25 * d.dt), 0, len(d.full_t) - 1)
     return out[pos]
+
+
+#: Regularisation of the sign inside :func:`sign_seen` [rad/s]. A friction flips with the sign of
+#: the true velocity (DART's joint Coulomb friction, the forward model, has no regularisation);
+#: :data:`hiro.analyses.diagnosis.effects.base.EPS_V` (0.02 rad/s) keeps an unfiltered regressor
+#: from following the noise of the velocity estimate near a reversal, but through the kernel ``g``
+#: (which spreads the flip over 50 ms anyway) a sharper sign suffices: a few times the noise of the
+#: filtered velocity of a 12-16 bit encoder (≈ 1-4 mrad/s at 1 kHz). With 0.02 rad/s the
+#: regularised flip lags a real one at every slow reversal, and a Stribeck hump at low speed is
+#: credited with that lag.
+EPS_SEEN = 0.005
+
+
+def sign_seen(d) -> np.ndarray:
+    """``g * tanh(q̇/ε)``, ``ε`` = :data:`EPS_SEEN`, at the rows of ``d``, (len(d.t), n_dof): the
+    Coulomb friction's regressor as the inverse-dynamics residual sees it (eq. 1)."""
+    from hiro.analyses.diagnosis.effects.base import smooth_sign
+
+    return through_filter(d, lambda q, dq: smooth_sign(dq, EPS_SEEN))

@@ -534,9 +534,9 @@ class Replay:
     def model_torque(self, d: Data) -> np.ndarray:
         """The torque the (extended) model needs at the rows of ``d``: ID plus extra terms plus friction."""
         tau = self.inverse_dynamics(d.q, d.dq, d.ddq, d.F, d.tau)
-        if self.coulomb.any():
-            from hiro.analyses.diagnosis.effects import smooth_sign
-            tau = tau + self.coulomb * smooth_sign(d.dq)
+        if self.coulomb.any():  # as the residual sees it: through the acceleration filter
+            from hiro.analyses.diagnosis.filtered import sign_seen
+            tau = tau + self.coulomb * sign_seen(d)
         for term in self.extra_terms:
             tau = tau + term(d)
         if self.load_terms:

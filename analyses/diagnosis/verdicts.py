@@ -344,6 +344,74 @@ def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: n
     return out
 
 
+def ambiguous_hump(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np.ndarray) -> list[dict]:
+    """A named Coulomb friction that a Stribeck friction at its joint explains as well on the
+    held-out rows while the fit rows support the hump: ``ambiguous``, with the experiment that
+    separates them.
+
+    The hump lives at ``|q̇| ≲ v_s``, which a joint crosses in a few milliseconds at a reversal:
+    within one window of the acceleration filter (:mod:`hiro.analyses.diagnosis.filtered`), where
+    the filtered velocity is itself uncertain by a few 10 mrad/s. Then the hump can be seen (the
+    Stribeck law in the Coulomb law's place lowers the fit BIC by more than :data:`BIC_MARGIN`,
+    its hump's contribution reaches the noise ``sigma`` [N·m] on the fit rows) without the held-out
+    rows confirming or refuting it (held-out weighted RMS within :data:`AMBIGUOUS_HELDOUT` of the
+    Coulomb law's): the data cannot choose, and the parsimony rule alone would silently say Coulomb.
+    A slow sweep at constant speeds below ``v_s`` separates them (the friction there is ``f_s``,
+    not ``f_c``). ``r`` (n, n_dof) [N·m], fit rows first (``nf``)."""
+    from hiro.analyses.diagnosis.core import BIC_MARGIN, _plausible_all, _total
+
+    if not causes or any(c.cand is None for c in causes):
+        return []
+    n_dof = r.shape[1]
+
+    def resid(cs):
+        ths = fitter.solve(cs)
+        out = r.copy()
+        for c, th in zip(cs, ths):
+            out -= fitter.contribution(c, th, n_dof)
+        return out, ths
+
+    base_cs = [c.cand for c in causes]
+    cur, _ = resid(base_cs)
+    k = sum(c.n_params for c in base_cs)
+    bic0, _ = _total(cur, nf, k, fitter.ne)
+    w = 1.0 / sigma
+    out = []
+    for i, c in enumerate(causes):
+        if c.effect != "coulomb_friction":
+            continue
+        cols = c.cand.cols
+        h0 = float(np.sqrt(np.mean((cur[nf:][:, cols] * w[cols]) ** 2)))
+        best = None
+        for x in cands:
+            if x.effect != "stribeck_friction" or x.where != c.where:
+                continue
+            cs = list(base_cs)
+            cs[i] = x
+            new, ths = resid(cs)
+            if not _plausible_all(ctx, cs, ths):
+                continue
+            hump = np.zeros((nf, n_dof))
+            hump[:, x.cols] = x.phi[:nf, :, 1] * ths[i][1]
+            if float(np.max(np.sqrt(np.mean(hump[:, cols] ** 2, axis=0)) / sigma[cols])) < 1.0:
+                continue  # the hump does not reach the noise
+            bic, _ = _total(new, nf, k - c.cand.n_params + x.n_params, fitter.ne)
+            h = float(np.sqrt(np.mean((new[nf:][:, cols] * w[cols]) ** 2)))
+            if bic < bic0 - BIC_MARGIN and h <= (1 + AMBIGUOUS_HELDOUT) * h0 and (best is None or bic < best[0]):
+                best = (bic, x, h, ths[i])
+        if best is not None:
+            bic, x, h, th = best
+            vs = x.hyper["v_s"]
+            out.append({"kept": [{"effect": c.effect, "where": c.where}],
+                        "alternative": [{"effect": x.effect, "where": x.where,
+                                         "params": {"f_c": float(th[0]), "f_s": float(th[0] + th[1]), "v_s": vs}}],
+                        "evidence": {"delta_bic": bic - bic0, "heldout_wrms_kept": h0, "heldout_wrms_alternative": h},
+                        "separating_experiment": (
+                            f"a slow sweep of {c.where} at several constant speeds below {vs:g} rad/s in both "
+                            f"directions: a Stribeck friction rises toward f_s there, a Coulomb friction stays at f_c")})
+    return out
+
+
 def ambiguous_sets(kept: list, alternatives: list[dict]) -> list[dict]:
     """The output-error alternatives (:func:`hiro.analyses.diagnosis.output_error._decide`) as ``ambiguous`` entries."""
     out = []

@@ -6,7 +6,7 @@ The hump ``(f_s − f_c) e^{−(q̇/v_s)²} s(q̇)`` lives at ``|q̇| ≲ v_s``,
 inverse-dynamics residual it shows through the filter's kernel (:mod:`hiro.analyses.diagnosis.filtered`,
 eq. 1). Its regressor column is therefore ``g * (e^{−(q̇/v_s)²} s(q̇))``, in the candidates and in
 the extended model's inverse dynamics alike (a forward simulation applies the law as it is). The
-Coulomb column ``s(q̇)`` is the :mod:`coulomb` effect's own, so that a Coulomb friction is exactly
+Coulomb column ``g * s(q̇)`` is the :mod:`coulomb` effect's own, so that a Coulomb friction is exactly
 a Stribeck friction without hump (nested laws: the parsimony rules compare like with like).
 """
 
@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from hiro.analyses.diagnosis.effects.base import EffectType, STRIBECK_VS, _col_term, _local, smooth_sign
-from hiro.analyses.diagnosis.filtered import through_filter
+from hiro.analyses.diagnosis.filtered import sign_seen, through_filter
 
 
 def hump_shape(dq: np.ndarray, vs: float) -> np.ndarray:
@@ -29,8 +29,9 @@ class Stribeck(EffectType):
     def candidates(self, ctx):
         d = ctx.rows
         out = []
+        seen = sign_seen(d)
         for j in range(len(ctx.replay.joints)):
-            s = smooth_sign(d.dq[:, j])
+            s = seen[:, j]
             humps = through_filter(d, lambda q, dq, j=j: np.stack([hump_shape(dq[:, j], vs) for vs in STRIBECK_VS], -1))
             for i, vs in enumerate(STRIBECK_VS):
                 out.append(_local(ctx, self.name, j, [s, humps[:, i]], 3, {"v_s": vs}))
