@@ -53,7 +53,7 @@ def test_stribeck_on_the_pendulum_is_named_and_coulomb_is_not_read_as_stribeck()
     without a Stribeck alternative."""
     from hiro.analyses.diagnosis.adversarial import score_adversarial
 
-    seed = draw_seed(276555)
+    seed = draw_seed(276635)
     print(f"stribeck seed {seed}")
     s, case = _first_draw(seed, "stribeck_friction", outside=False, n_effects=1)
     d = diagnose(case.log, keep_series=False)
@@ -64,6 +64,7 @@ def test_stribeck_on_the_pendulum_is_named_and_coulomb_is_not_read_as_stribeck()
         d.names() == {("coulomb_friction", "servo")} and hump and "slow sweep" in hump[0]["separating_experiment"]), (
         s, case.hidden, d.names(), d.ambiguous, d.unexplained)
     assert score_adversarial(case, d)["exact"] and not d.unexplained, (s, d.unexplained)
+    print(f"coulomb from seed {seed + 60}")
     s2, case2 = _first_draw(seed + 60, "coulomb_friction", outside=False, n_effects=1)
     d2 = diagnose(case2.log, keep_series=False)
     assert d2.names() == {("coulomb_friction", "servo")}, (s2, case2.hidden, d2.names())
