@@ -42,7 +42,7 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
 
 :func:`score_adversarial` grades an answer: ``exact`` (the named set is the hidden set, an outside
 effect counted right when it is reported ``unexplained`` at its joint and nothing is named there),
-``family`` (right family and place), and an inseparable pair counts as right when the answer
+``family`` (right family and place; every exact answer counts here too), and an inseparable pair counts as right when the answer
 lists it as ``ambiguous`` with both.
 """
 
@@ -352,7 +352,7 @@ def score_adversarial(case: Case, diag) -> dict:
     exact = named == truth or (bool(amb) and truth <= named | set().union(*amb) and named <= truth | set().union(*amb))
     fam_t = {(FAMILY.get(e, e), _place(w, e)) for e, w in truth}
     fam_n = {(FAMILY.get(e, e), _place(w, e)) for e, w in named}
-    family = fam_t == fam_n
+    family = fam_t == fam_n or exact  # an exact answer (incl. an `ambiguous` pair with both) has the family too
     out_ok = all(h.where in unexpl and not any(_place(w, e) == h.where for e, w in named) for h in outside)
     spurious = sorted(unexpl - {h.where for h in outside})  # an unexplained residual where nothing is hidden
     exact = exact and out_ok and not spurious
