@@ -167,7 +167,12 @@ def _select(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, 
                 res = evaluate(sub)
                 if res is not None:
                     scored.append(res)
-        best, alternatives = _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose)
+        sub_of = {(c.effect, c.where): c for c in pool_l}
+
+        def refine_fn(cs):
+            return refine(setup, sensors, data, [list(c) for c in cs], sub_of, ctx) if REFINE_OUTPUT_ERROR else cs
+
+        best, alternatives = _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose, refine_fn)
     else:  # greedy forward with joint least-squares re-estimation
         chosen: list = []
         by_place = {(c.effect, c.where): c for c in pool_l}
@@ -349,7 +354,7 @@ def _dynamic(setup, sensors, data, pool, pool_l, id_fit_set, err, verbose, min_r
     return fit_set, keep
 
 
-def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose):
+def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose, refine_fn=None):
     """The set to keep among the scored ``(ΔBIC, causes, E_fit, k)``: the fit BIC is recomputed
     with the effective sample size of the best set's fit error (:mod:`hiro.analyses.diagnosis.noise`: a
     simulated trajectory's samples are strongly correlated); every set within ``bic_margin`` of
@@ -370,6 +375,11 @@ def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose)
     if eff[0][0] >= -bic_margin:
         return (0.0, []), []
     contenders = [x for b, x in eff if b <= eff[0][0] + bic_margin][:MAX_CONTENDERS]
+    if refine_fn is not None:
+        # each contender also with its parameters refitted on the motion of the fit part (refine):
+        # two estimates from the fit part, and the held-out part decides between them as between sets
+        contenders = contenders + [(x[0], [tuple(c) for c in refine_fn(x[1])], *x[2:])
+                                   for x in contenders[:REFINE_TOP]]
     held = [(math.sqrt(err(x[1], "held")[0] / n_ho), x) for x in contenders]
     h_best = min(h for h, _ in held)
     equivalent = [(h, x) for h, x in held if h <= (1 + EQUIVALENT_HELDOUT) * h_best]
@@ -391,6 +401,106 @@ def _decide(scored, err, data, n_fit, n_ho, e0_fit, bic_margin, family, verbose)
                      "differs": sorted({c[2] for c in other ^ kept} | {c[2] for c in kept ^ other}),
                      "delta_bic_eff": bic_eff(x) - bic_eff(keep)})
     return (keep[0], keep[1]), alts[:3]
+
+
+#: Refit the contenders' parameters on the forward-simulation error of the fit part (:func:`refine`).
+REFINE_OUTPUT_ERROR = True
+#: Budget of one refinement (``least_squares``'s ``max_nfev``), and how many contenders (the best
+#: by the fit part's effective BIC) are refined.
+REFINE_NFEV = 6
+REFINE_TOP = 4
+
+
+def _theta(effect: str, p: dict, hyper: dict, k: int) -> np.ndarray | None:
+    """The linear parameters θ (k,) of a cause whose parameters are ``p`` (the inverse of
+    :meth:`EffectType.params`), or ``None`` when ``p`` is not of that form."""
+    if effect == "position_dependent_torque":
+        th = [p["k"], -p["k"] * p["q_0"]]
+    elif effect == "stribeck_friction":
+        th = [p["f_c"], p["f_s"] - p["f_c"]]
+    elif effect == "cogging_torque":
+        th = [p[f"{ab}_{h}"] for h in range(1, k // 2 + 1) for ab in "ab"]
+    else:
+        from hiro.analyses.diagnosis.effects import BY_NAME
+
+        th = [p[n] for n in BY_NAME[effect].param_names if n in p and n not in hyper]
+    return np.asarray(th, float) if len(th) == k else None
+
+
+def refine(setup: Setup, sensors, data: Data, cs: list, cands: dict, ctx, verbose: bool = False) -> list:
+    """The parameters of the set ``cs`` (``[[effect, where, params]]``, from the inverse-dynamics
+    fit) refitted on what a free swing says best, its motion: bounded nonlinear least squares
+    (``scipy.optimize.least_squares``, ``trf``, at most :data:`REFINE_NFEV` evaluations) of the
+    forward-simulation error of the **fit** part over the linear parameters θ of every cause,
+    within each candidate's physical bounds (:meth:`EffectType.bounds`), from the
+    inverse-dynamics values. The held-out part is not looked at; the result is kept only when it
+    lowers the fit part's error.
+
+    Why: an inverse-dynamics fit needs ``q̈`` from quantised positions, a regressor with noise in
+    it (its coefficient, the inertia, comes out low: errors in variables) beside regressors that
+    have almost none (``q`` for a spring): on a free swing of one frequency, where an armature and
+    a negative spring are near-collinear, that alone tips the choice towards the spring (seen on
+    the synthetic twins of the BAM logs, :mod:`hiro.analyses.bam_twin`). The forward simulation
+    needs no derivative. Causes whose θ cannot be recovered from their parameters, and the
+    two-mass forms (fitted on the forward simulation already), are held."""
+    from scipy.optimize import least_squares
+
+    from hiro.analyses.diagnosis.effects import BY_NAME
+
+    slots = []  # (index in cs, candidate, θ0)
+    for i, (e, w, p) in enumerate(cs):
+        c = cands.get((e, w))
+        if c is None or e in DYNAMIC:
+            continue
+        th = _theta(e, p, c.hyper, c.phi.shape[2])
+        if th is None or not np.isfinite(th).all():
+            continue
+        back = BY_NAME[e].params(th, c.hyper, ctx, w)
+        if any(abs(float(back[k]) - float(p[k])) > 1e-9 * (1 + abs(float(p[k]))) for k in _free(p) if k in back):
+            continue
+        slots.append((i, c, th))
+    if not slots:
+        return cs
+    x0 = np.concatenate([s[2] for s in slots])
+    lb = np.concatenate([s[1].lb if s[1].lb is not None else np.full(len(s[2]), -np.inf) for s in slots])
+    ub = np.concatenate([s[1].ub if s[1].ub is not None else np.full(len(s[2]), np.inf) for s in slots])
+    lb, ub = np.minimum(lb, x0), np.maximum(ub, x0)
+    span = np.maximum(np.abs(x0), 1e-9)
+    pad = 1e-9 * span
+    x0 = np.clip(x0, np.where(np.isfinite(lb), lb + pad, -np.inf), np.where(np.isfinite(ub), ub - pad, np.inf))
+    lb = np.minimum(lb, x0 - pad)
+    ub = np.maximum(ub, x0 + pad)
+
+    def unpack(x):
+        out = [list(c) for c in cs]
+        o = 0
+        for i, c, th in slots:
+            p = BY_NAME[c.effect].params(x[o:o + len(th)], c.hyper, ctx, c.where)
+            out[i] = [c.effect, c.where, {**cs[i][2], **p}]
+            o += len(th)
+        return out
+
+    r0 = forward_error(setup, sensors, data, [tuple(c) for c in cs], "fit", series=True)[3].ravel()
+    n_res = len(r0)
+    if n_res == 0 or not np.isfinite(r0).all():
+        return cs
+    bad = np.full(n_res, float(np.sqrt(np.mean(r0 * r0))) * 10)
+
+    def resid(x):
+        sub = unpack(x)
+        if not all(BY_NAME[e].plausible(p, ctx, w) for e, w, p in (sub[i] for i, *_ in slots)):
+            return bad
+        e = forward_error(setup, sensors, data, [tuple(c) for c in sub], "fit", series=True)[3].ravel()
+        return e if len(e) == n_res and np.isfinite(e).all() else bad
+
+    sol = least_squares(resid, x0, bounds=(lb, ub), x_scale=span, diff_step=1e-3, max_nfev=REFINE_NFEV)
+    if not (np.isfinite(sol.x).all() and 2 * sol.cost < float(r0 @ r0)):
+        return cs
+    out = unpack(sol.x)
+    if verbose:
+        progress(f"  output-error refinement: fit-part RMS {math.sqrt(float(r0 @ r0) / n_res):.5f} -> "
+                 f"{math.sqrt(2 * sol.cost / n_res):.5f} rad", True)
+    return out
 
 
 def err_series(err, cs):

@@ -312,10 +312,17 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         raise HiroInputError(f"{log.path}: no run of rows with every torque known (and inside the sidecar segments)")
     idx = np.concatenate([np.arange(a, b) for a, b in runs])
     q = np.empty((len(idx), len(joints))); dq = np.empty_like(q); ddq = np.empty_like(q); dtau = np.empty_like(q)
+    # a passive log's rows get the positions and velocities consistent with q̈ (_consistent); the
+    # forward replay keeps the Savitzky-Golay ones (full_q, full_dq: unattenuated states to start from
+    # and to compare with)
+    consistent = CONSISTENT_PASSIVE and bool(np.all(TAU[idx] == 0.0))
+    q_full, dq_full = (np.empty_like(q), np.empty_like(q)) if consistent else (q, dq)
     pos = 0
     for a, b in runs:
         sl = slice(pos, pos + b - a)
-        q[sl] = _sg(Q[a:b], dt, 0); dq[sl] = _sg(Q[a:b], dt, 1); ddq[sl] = _sg(Q[a:b], dt, 2)
+        q_full[sl] = _sg(Q[a:b], dt, 0); dq_full[sl] = _sg(Q[a:b], dt, 1); ddq[sl] = _sg(Q[a:b], dt, 2)
+        if consistent:
+            q[sl], dq[sl] = _consistent(Q[a:b], dt, q_full[sl], dq_full[sl])
         dtau[sl] = _sg(TAU[a:b], dt, 1)
         pos += b - a
     tt, tau = t[idx], TAU[idx]
@@ -369,8 +376,48 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
-                tt, q, dq, tau, Fi, t_split, masks, n_analysable, split_note, warning)
+                tt, q_full, dq_full, tau, Fi, t_split, masks, n_analysable, split_note, warning)
     return data
+
+
+#: On a passive log, evaluate the inverse dynamics at positions and velocities consistent with the
+#: filtered acceleration (:func:`_consistent`) instead of the Savitzky-Golay smoothed ones.
+CONSISTENT_PASSIVE = True
+
+
+def _consistent(x: np.ndarray, dt: float, q_sg: np.ndarray, dq_sg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (n, n_dof) of which the Savitzky-Golay acceleration ``q̈̂`` is the
+    exact second difference: ``q̃ = K ∗ q``, ``q̃̇ = (q̃[i+1] − q̃[i−1]) / 2dt``, with ``K`` the double
+    cumulative sum of the filter's second-derivative weights ``k₂`` times ``dt²`` (``Δ²K = k₂``:
+    symmetric, positive, unit sum, ``w − 2`` samples), so ``q̈̂ = Δ²(K ∗ q) / dt²`` exactly.
+
+    Why: the cubic filter over ``w`` samples (half width ``T``) attenuates the second derivative of a
+    sinusoid of angular frequency ω by about ``(ωT)²/14`` but the position by ``O((ωT)⁴)``; an
+    inverse dynamics at (``q̂``, ``q̈̂``) then needs more inertia than there is to balance the
+    gravity torque (on the BAM pendulum, 8.5 rad/s and T = 0.05 s: q̈̂ 1.4 % low, the rotor's share
+    of the inertia 27 %: the armature +4 to +5 % on the synthetic twins of the BAM logs,
+    :mod:`hiro.analyses.bam_twin`). At ``K ∗ q`` every linear term of the equation of motion is
+    filtered alike (``K ∗ (I q̈ + c q̇ + k q + τ₀) = I q̈̂ + c q̃̇ + k q̃ + τ₀``); the nonlinear ones
+    (gravity) to first order in the attenuation; friction's sign alike except within half a window
+    of a reversal (the rows :func:`_near_reversal` leaves out). The first and last half windows
+    keep the smoothed values (they are not analysed). ``x`` (n, n_dof) raw positions of one run."""
+    from scipy.signal import savgol_coeffs
+
+    n = len(x)
+    w = sg_window(dt)
+    if n < w:
+        w = n if n % 2 else n - 1
+    q, dq = q_sg.copy(), dq_sg.copy()
+    if w <= SG_ORDER + 2 or n < w + 2:
+        return q, dq
+    k2 = savgol_coeffs(w, SG_ORDER, deriv=2, delta=dt, use="dot")
+    K = (np.cumsum(np.cumsum(k2)) * dt * dt)[:w - 2]
+    h = (w - 2) // 2
+    for j in range(x.shape[1]):
+        qk = np.convolve(x[:, j], K, mode="valid")  # centred on rows h .. n-1-h
+        q[h:n - h, j] = qk
+        dq[h + 1:n - h - 1, j] = (qk[2:] - qk[:-2]) / (2 * dt)
+    return q, dq
 
 
 #: Leave the rows within half a filter window of a velocity reversal out of a passive log's fits.
