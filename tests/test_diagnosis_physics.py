@@ -351,24 +351,29 @@ def test_separating_experiment_names_what_differs():
 
 def test_bam_names_armature_and_says_what_is_ambiguous():
     """Fitted on one drop and held out on the other: the armature is named both ways, within 10 %
-    of BAM's published M1 value fitted on kp 100 and within 15 % on kp 400 (measured +6.5 % and
-    +11.8 %: the README says the kp 400 direction misses the issue's 10 %); the kp 400 fit says
-    what fits its data alike (a spring for the armature, the kp 100 direction's friction law),
-    with the experiment that would tell them apart."""
+    of BAM's published M1 value fitted on kp 100 and within 15 % on kp 400 (measured +2.2 % and
+    +13.3 %: the README says the kp 400 direction misses the issue's 10 %, and why that is the
+    device's swing, not the estimator: tests/test_diagnosis_bam_twin.py); the two directions name
+    the same causes, or each report's ``ambiguous`` names the cause the other direction chose
+    instead, with the experiment that would tell them apart."""
     import json
 
     from hiro.analyses.bam import DATA, drop_logs, import_bam
 
     m1 = json.loads((DATA / "params" / "m1.json").read_text())
     a, b = (import_bam(f) for f in drop_logs())
+    ds = []
     for fit, held, rel in ((a, b, 0.10), (b, a, 0.15)):
         d = diagnose(fit, heldout=held, keep_series=False)
         arm = {c.effect: c.params for c in d.causes}["armature"]["I_a"]
         assert arm == pytest.approx(m1["armature"], rel=rel)
-    assert "ambiguous" in d.verdicts
-    alts = [{c["effect"] for c in x["alternative"]} for x in d.ambiguous]
-    assert any("position_dependent_torque" in x or "encoder_offset" in x for x in alts), alts
-    assert all(x["separating_experiment"] for x in d.ambiguous)
+        assert d.gain["reduction"] >= 0.9, d.gain
+        assert all(x["separating_experiment"] for x in d.ambiguous)
+        ds.append(d)
+    named = [{c.effect for c in d.causes} for d in ds]
+    for d, mine, other in ((ds[0], named[0], named[1]), (ds[1], named[1], named[0])):
+        alts = set().union(*[{c["effect"] for c in x["alternative"]} for x in d.ambiguous]) if d.ambiguous else set()
+        assert other - mine <= alts, (mine, other, alts)
 
 
 def test_rotor_inertia_of_a_simulated_free_swing_is_not_inflated_by_the_filter():
