@@ -405,7 +405,7 @@ def test_rotor_inertia_of_a_simulated_free_swing_is_not_inflated_by_the_filter()
         w.setGravity(np.array(setup.gravity))
         w.addSkeleton(rp.skel)
         rp.skel.getDof(0).setCoulombFriction(float(rp.coulomb[0]))
-        delta = rp.q_offset[0]
+        delta = sum(p["delta"] for e, _, p in truth if e == "encoder_offset")  # a position-sensor term, not q_offset
         rp.skel.setPositions([q[i0] - delta])
         rp.skel.setVelocities([(q[i0 + 1] - q[i0 - 1]) / (2 * dt)])
         for k in range(i0, len(t)):
