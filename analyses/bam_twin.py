@@ -8,16 +8,18 @@ the start of its ``free-swing`` segment, and read the way the log was made:
 
 1. the plant steps at :data:`PLANT_DT` (continuous physics, not the replay's 5 ms step; DART's
    Coulomb friction is its joint-friction constraint);
-2. the XL330 is read at the raw recorder's irregular rate (:data:`RAW_DT` median, with a longer
-   read every :data:`RAW_SLOW_EVERY` samples on average: the two raw BAM logs read at 3.51 ms
-   median, 5 % of the reads at ~5.5 ms), each reading quantised to 4096 counts per turn;
+2. the XL330 is read at the raw recorder's irregular rate (:data:`RAW_DT`, one read in
+   :data:`RAW_SLOW_EVERY` taking :data:`RAW_SLOW_DT`, 2 % spread: the two raw BAM logs,
+   ``bam/data.bak/raw`` at BAM commit af22604, read at 3.50 ms, 25 % of the reads at 5.35 ms), each
+   reading taken at its stamp plus a read-time jitter (``jitter`` [s] RMS) and quantised to 4096
+   counts per turn;
 3. the readings are linearly interpolated onto the log's own time stamps (what BAM's
    ``process.py`` did to make the 200 Hz log).
 
-The twin carries no noise beyond the quantisation and the interpolation: on the real free swings
-the high-pass residual of the position (the position minus its Savitzky-Golay fit, the filter the
-diagnosis uses) is of the same size as the twin's (:func:`hf_noise`; measured and printed by
-``tests/test_diagnosis_bam_twin.py``), so the encoder is the noise there. Before the free swing
+The noise is matched to the log's (:func:`matched_jitter`): on the real free swings the high-pass
+residual of the position (the position minus its Savitzky-Golay fit, :func:`hf_noise`) grows with
+the speed, from 0.03-0.07 mrad at rest to ~1 mrad at 2-5 rad/s, about twice what quantisation and
+interpolation alone give at speed: a reading taken at an uncertain time. Before the free swing
 (motor on, torque unknown: rows the diagnosis does not use) the twin keeps the log's positions.
 
 The plant's model is the diagnosis model with M1 in it, on purpose: the twin isolates the
@@ -34,11 +36,12 @@ import numpy as np
 
 #: Plant integration step [s].
 PLANT_DT = 2.5e-4
-#: Raw read period of the XL330 recorder [s] (median of the two raw BAM logs) and the longer read
-#: that occurs on about one read in RAW_SLOW_EVERY (5.5 ms there).
-RAW_DT = 3.51e-3
-RAW_SLOW_DT = 5.5e-3
-RAW_SLOW_EVERY = 20
+#: Read period of the XL330 recorder [s] and the longer read, one in RAW_SLOW_EVERY (measured on the
+#: two raw BAM logs: 3.50 ms, 25 % of the reads 5.35 ms; 1510 reads in 6 s).
+RAW_DT = 3.50e-3
+RAW_SLOW_DT = 5.35e-3
+RAW_SLOW_EVERY = 4
+RAW_SPREAD = 0.02
 COUNTS = 4096
 
 
@@ -53,7 +56,7 @@ def m1_causes(joints=("servo",)) -> list[tuple[str, str, dict]]:
 def _raw_times(t0: float, t1: float, rng) -> np.ndarray:
     n = int((t1 - t0) / RAW_DT) + 8
     steps = np.where(rng.random(n) < 1.0 / RAW_SLOW_EVERY, RAW_SLOW_DT, RAW_DT)
-    steps = steps * (1 + 0.01 * rng.standard_normal(n))
+    steps = steps * (1 + RAW_SPREAD * rng.standard_normal(n))
     t = t0 + np.concatenate([[0.0], np.cumsum(steps)])
     return t[t <= t1 + RAW_SLOW_DT]
 
