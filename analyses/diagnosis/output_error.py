@@ -17,7 +17,10 @@ offset where it stops), so one at a time they can each look wrong; hence sets ar
    when there are more than ``MAX_SUBSETS`` sets) the parameters are the joint weighted
    least-squares estimate on the inverse-dynamics residual of the fit rows (cheap, and good when
    the fit part holds a whole swing); the set is scored by the forward-simulation error of the fit
-   part, ``ΔBIC = n_fit ln(E/E_nominal) + k ln n_fit``; the lowest wins if below ``−BIC_MARGIN``;
+   part, ``ΔBIC = n_fit ln(E/E_nominal) + k ln n_fit``; the lowest wins if below ``−BIC_MARGIN``
+   (among the contenders within the margin, the best :data:`REFINE_TOP` also with their
+   parameters refitted on the fit part's forward-simulation error, :func:`refine`; the held-out
+   error decides among all of them);
 2. *backward on the held-out part*: the cause whose removal (the others re-estimated) raises the
    held-out RMS error least is dropped while that rise is below ``MIN_REDUCTION`` (5 %);
 3. no cause at all unless the set lowers the held-out RMS error by ``MIN_REDUCTION``.

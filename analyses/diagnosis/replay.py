@@ -16,7 +16,10 @@ filter (cubic, window :data:`SG_WINDOW_S` = 0.05 s but at least 21 samples, i.e.
 200 Hz) on the uniform time grid of
 the log (an irregular log is first interpolated linearly onto its median step): ``q̂, q̇̂, q̈̂``.
 The ``dq`` column is not used for the dynamics (it is often a differently filtered or quantised
-estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter applied to ``τ``.
+estimate); ``τ̇`` (for the time-delay candidate) comes from the same filter applied to ``τ``. On a
+passive log the analysed rows carry positions and velocities consistent with ``q̈̂``
+(:func:`_consistent`, ``CONSISTENT_PASSIVE``); the forward replay starts from and compares with the
+smoothed ``q̂, q̇̂`` (``full_q``, ``full_dq``).
 
 **Rows.** Only rows where every joint torque is known (not empty) and that lie in the sidecar
 ``segments`` (all rows when absent) are analysed; rows where every joint is at rest
