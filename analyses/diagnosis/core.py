@@ -134,15 +134,27 @@ def noise_scale(r: np.ndarray, tau_model: np.ndarray | None = None, effort: np.n
     replay's own resolution, :data:`RESOLUTION` × RMS of the model torque (filtering and time
     discretisation leave residuals of that order even on noise-free simulated data), and at a
     torque resolution of :data:`EFFORT_RESOLUTION` × the joint's effort limit (when finite)."""
+    raw, floor = noise_floor(r, tau_model, effort)
+    return np.maximum(raw, floor)
+
+
+def noise_floor(r: np.ndarray, tau_model: np.ndarray | None = None,
+                effort: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The two parts of :func:`noise_scale` (m,) [N·m]: the difference-based scale
+    ``1.4826 MAD(Δr)/√2`` held at the torque measurement's resolution (:data:`EFFORT_RESOLUTION`
+    × the effort limit, a quantum of each sample, like the differences' noise) and at 1e-3 of the
+    residual's RMS; and the replay's resolution (:data:`RESOLUTION` × the model torque's RMS,
+    0 without ``tau_model``), a level of the residual itself (what filtering and time
+    discretisation leave on noise-free data), not a scale of its differences."""
     d = np.diff(r, axis=0)
     mad = np.median(np.abs(d - np.median(d, axis=0)), axis=0)
-    s = 1.4826 * mad / math.sqrt(2)
-    floor = 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0))
-    if tau_model is not None:
-        floor = np.maximum(floor, RESOLUTION * np.sqrt(np.mean(tau_model * tau_model, axis=0)))
+    s = np.maximum(1.4826 * mad / math.sqrt(2), 1e-9 + 1e-3 * np.sqrt(np.mean(r * r, axis=0)))
     if effort is not None:
-        floor = np.maximum(floor, EFFORT_RESOLUTION * np.where(np.isfinite(effort), effort, 0.0))
-    return np.maximum(s, floor)
+        s = np.maximum(s, EFFORT_RESOLUTION * np.where(np.isfinite(effort), effort, 0.0))
+    level = np.zeros(r.shape[1])
+    if tau_model is not None:
+        level = RESOLUTION * np.sqrt(np.mean(tau_model * tau_model, axis=0))
+    return s, level
 
 
 class _Fitter:
@@ -231,7 +243,7 @@ def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigm
 
 
 def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray,
-                periodic: bool = True):
+                periodic: bool = True, floor: np.ndarray | None = None):
     """The noise of each joint's residual when it is not white: ``(σ, (n_eff fit, n_eff held),
     ρ₁)``, each (n_dof,).
 
@@ -246,7 +258,9 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     which does not repeat, is kept whole), the chance level of the ``unexplained`` verdict's
     held-out R². Its lag-1 autocorrelation ``ρ₁`` corrects the difference-based scale, which
     assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
-    sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion."""
+    sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion.
+    ``floor``: ``(σ_raw, floors)`` of :func:`noise_floor` (:func:`_coloured_scale`: a floor is a
+    level, not a difference-based scale, so the colour correction does not multiply it)."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
@@ -279,6 +293,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
             preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
             xs = [x - p for x, p in zip(xs, preds)]
+        xs = _cross_since_reversal(rows, parts, ds, xs, j)
         if min(len(x) for x in xs) >= 10 * NOISE_FINE_BINS:  # a local or short-period structure in q
             qs = [d.q[:, j] for d in ds]
             preds = [_bin_cross(qs[1], xs[1], qs[0], None, None, NOISE_FINE_BINS, True),
@@ -292,14 +307,45 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     noise_model.ne_cross = (effective_n_columns(cross[:nf]), effective_n_columns(cross[nf:]))
     rho1 = np.array([float(np.clip(autocorrelation(sat[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
-    sigma = sigma_white / np.sqrt(1.0 - rho1)
-    noise_model.sigma_fine = sigma_white / np.sqrt(1.0 - np.minimum(rho1, rho1_fine))
+    sigma = _coloured_scale(sigma_white, rho1, floor)
+    noise_model.sigma_fine = _coloured_scale(sigma_white, np.minimum(rho1, rho1_fine), floor)
     ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
     return sigma, ne, rho1
 
 
 NOISE_BINS = 12
 NOISE_FINE_BINS = 48
+
+
+def _coloured_scale(sigma_white: np.ndarray, rho1: np.ndarray, floor: tuple | None) -> np.ndarray:
+    """The noise scale of a coloured noise, ``σ = σ_white / √(1 − ρ₁)`` (n_dof,) [N·m].
+
+    Only the difference-based part of ``σ_white`` (``1.4826 MAD(Δr)/√2``) measures the noise
+    through its differences, which a lag-1 correlation ``ρ₁`` shrinks (``Var Δr = 2σ²(1 − ρ₁)``);
+    the replay's resolution floor of :func:`noise_scale` (:data:`RESOLUTION` × the model torque's
+    RMS) is a level of the residual itself. ``floor`` = ``(σ_raw, level)`` given
+    (:func:`noise_floor`): ``σ = max(σ_raw / √(1 − ρ₁), level)``.
+    (Dividing a floor by √(1 − ρ₁) ≈ 0.1-0.3 for a noise low-passed over 50-200 ms at 1 kHz made a
+    gravity-loaded arm joint's scale several times its noise and hid a friction 5x the noise.)"""
+    if floor is None:
+        return sigma_white / np.sqrt(1.0 - rho1)
+    raw, fl = floor
+    return np.maximum(raw / np.sqrt(1.0 - rho1), fl)
+
+
+def _cross_since_reversal(rows, parts, ds, xs: list[np.ndarray], j: int) -> list[np.ndarray]:
+    """One more cross-fitted piecewise-constant term of the noise model's ``ne_cross``
+    (:func:`noise_model`): the distance since the last reversal per direction of motion
+    (:func:`hiro.analyses.diagnosis.verdicts.since_reversal`), so that a pre-sliding hysteresis,
+    which repeats with it, is not counted as a slowly coloured noise with few independent samples.
+    ``xs``: the two parts' residuals of joint ``j``; returns them with the term removed."""
+    from hiro.analyses.diagnosis.verdicts import since_reversal
+
+    x_all = since_reversal(rows.t, rows.q[:, j], rows.dq[:, j])
+    vs = [x_all[ix] for ix in parts]
+    by = [(d.dq[:, j] > 0).astype(int) for d in ds]
+    preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
+    return [x - p for x, p in zip(xs, preds)]
 
 
 def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: int = NOISE_BINS,
@@ -1323,7 +1369,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's
     twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
     cheap = _add_candidates(ctx, False, [], twins)
-    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive)
+    sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
+                                  floor=noise_floor(r[:nf], tau_id[:nf], effort))
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen

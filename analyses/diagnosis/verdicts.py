@@ -5,7 +5,8 @@
   is still well above its noise plus the model's stated uncertainty (the caller passes
   ``√(σ² + σ_tol²)``, :mod:`hiro.analyses.diagnosis.tolerance`) *and* has structure: a
   piecewise-constant function of one state variable (``q``, ``q̇``, ``q̈``, ``τ``, ``q`` per
-  direction of motion, ``q`` in narrow equal-width bins), or a sinusoid in time
+  direction of motion, ``q`` in narrow equal-width bins, the distance since the last reversal per
+  direction (:func:`since_reversal`: a pre-sliding hysteresis)), or a sinusoid in time
   (:func:`periodic_in_time_r2`), learned on the fit rows, predicts a significant part of the
   held-out residual (R² above :data:`UNEXPLAINED_R2` and above chance for the effective sample size;
   the residual :data:`UNEXPLAINED_RATIO` x the scale, or its predicted part :data:`STRUCTURED_RATIO`
@@ -134,6 +135,29 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False) ->
     return 1.0 - float(np.sum((y - pred) ** 2)) / den, nb
 
 
+def since_reversal(t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+    """Distance travelled since the last reversal of the motion, ``|q − q_rev|`` [rad] (n,), with
+    ``q_rev`` the position at the last sign change of ``q̇`` before each row (rows taken in time
+    order, whichever part they belong to; the first row counts as a reversal).
+
+    A pre-sliding (Dahl) friction, a cable sheath's or a harmonic drive's hysteresis, builds up
+    over a distance after each reversal, ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)``: a function of this
+    distance and the direction, which no law of ``q, q̇`` alone represents (outside the vocabulary)."""
+    o = np.argsort(t, kind="stable")
+    sg = np.sign(dq[o])
+    nz = np.flatnonzero(sg != 0)
+    if not len(nz):
+        return np.zeros(len(q))
+    # a zero velocity keeps the previous direction
+    sg = sg[nz[np.clip(np.searchsorted(nz, np.arange(len(sg)), side="right") - 1, 0, len(nz) - 1)]]
+    start = np.r_[True, sg[1:] != sg[:-1]]
+    last = np.maximum.accumulate(np.where(start, np.arange(len(sg)), 0))
+    qs = q[o]
+    out = np.empty(len(q))
+    out[o] = np.abs(qs - qs[last])
+    return out
+
+
 def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction."""
     d = rows
@@ -145,6 +169,8 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
         out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True)
     s = (d.dq[:, j] > 0).astype(int)
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
+    x = since_reversal(d.t, d.q[:, j], d.dq[:, j])
+    out["q since reversal per direction"] = _binned_r2(x[:nf], rf, x[nf:], rh, by=(s[:nf], s[nf:]))
     out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
     return out
 
