@@ -4,8 +4,6 @@ joint's noise scale stays near the noise (seeded plants that are not the diagnos
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 from scipy.signal import lfilter
 
@@ -26,7 +24,7 @@ def test_hysteresis_is_structured_by_the_distance_since_reversal():
     alternating blocks and scored on the others: the residual is a function of the distance since
     the last reversal per direction (held-out R² high, higher than of q per direction); the
     coloured noise alone is not."""
-    from hiro.analyses.diagnosis.verdicts import since_reversal, structure_r2
+    from hiro.analyses.diagnosis.verdicts import _binned_r2, since_reversal
 
     seed = draw_seed(9)
     print(f"hysteresis seed {seed}")
@@ -46,13 +44,13 @@ def test_hysteresis_is_structured_by_the_distance_since_reversal():
     fit = (np.floor(t / 0.5) % 2) == 0
     order = np.r_[np.flatnonzero(fit), np.flatnonzero(~fit)]
     nf = int(fit.sum())
-    z = np.zeros((len(t), 1))
-    rows = SimpleNamespace(t=t[order], q=q[order, None], dq=dq[order, None], ddq=z, tau=z)
-    st = structure_r2(rows, y[order, None], nf, 0)
-    r2 = st["q since reversal per direction"][0]
-    assert r2 > 0.6 and r2 > st["q per direction"][0] + 0.1, (seed, st)
-    noise = structure_r2(rows, e[order, None], nf, 0)
-    assert noise["q since reversal per direction"][0] < 0.1, (seed, noise)
+    s = (dq[order] > 0).astype(int)
+    by = (s[:nf], s[nf:])
+    xo, qo, yo, eo = x[order], q[order], y[order], e[order]
+    r2 = _binned_r2(xo[:nf], yo[:nf], xo[nf:], yo[nf:], by=by)[0]
+    r2_q = _binned_r2(qo[:nf], yo[:nf], qo[nf:], yo[nf:], by=by)[0]
+    assert r2 > 0.6 and r2 > r2_q + 0.1, (seed, r2, r2_q)
+    assert _binned_r2(xo[:nf], eo[:nf], xo[nf:], eo[nf:], by=by)[0] < 0.1, seed
 
 
 def test_noise_scale_of_a_gravity_loaded_arm_joint_is_near_its_noise():

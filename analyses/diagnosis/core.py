@@ -293,7 +293,6 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
             preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
             xs = [x - p for x, p in zip(xs, preds)]
-        xs = _cross_since_reversal(rows, parts, ds, xs, j)
         if min(len(x) for x in xs) >= 10 * NOISE_FINE_BINS:  # a local or short-period structure in q
             qs = [d.q[:, j] for d in ds]
             preds = [_bin_cross(qs[1], xs[1], qs[0], None, None, NOISE_FINE_BINS, True),
@@ -331,21 +330,6 @@ def _coloured_scale(sigma_white: np.ndarray, rho1: np.ndarray, floor: tuple | No
         return sigma_white / np.sqrt(1.0 - rho1)
     raw, fl = floor
     return np.maximum(raw / np.sqrt(1.0 - rho1), fl)
-
-
-def _cross_since_reversal(rows, parts, ds, xs: list[np.ndarray], j: int) -> list[np.ndarray]:
-    """One more cross-fitted piecewise-constant term of the noise model's ``ne_cross``
-    (:func:`noise_model`): the distance since the last reversal per direction of motion
-    (:func:`hiro.analyses.diagnosis.verdicts.since_reversal`), so that a pre-sliding hysteresis,
-    which repeats with it, is not counted as a slowly coloured noise with few independent samples.
-    ``xs``: the two parts' residuals of joint ``j``; returns them with the term removed."""
-    from hiro.analyses.diagnosis.verdicts import since_reversal
-
-    x_all = since_reversal(rows.t, rows.q[:, j], rows.dq[:, j])
-    vs = [x_all[ix] for ix in parts]
-    by = [(d.dq[:, j] > 0).astype(int) for d in ds]
-    preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
-    return [x - p for x, p in zip(xs, preds)]
 
 
 def _bin_cross(v_learn, x_learn, v_apply, by_learn=None, by_apply=None, n_bins: int = NOISE_BINS,

@@ -5,8 +5,7 @@
   is still well above its noise plus the model's stated uncertainty (the caller passes
   ``√(σ² + σ_tol²)``, :mod:`hiro.analyses.diagnosis.tolerance`) *and* has structure: a
   piecewise-constant function of one state variable (``q``, ``q̇``, ``q̈``, ``τ``, ``q`` per
-  direction of motion, ``q`` in narrow equal-width bins, the distance since the last reversal per
-  direction (:func:`since_reversal`: a pre-sliding hysteresis)), or a sinusoid in time
+  direction of motion, ``q`` in narrow equal-width bins), or a sinusoid in time
   (:func:`periodic_in_time_r2`), learned on the fit rows, predicts a significant part of the
   held-out residual (R² above :data:`UNEXPLAINED_R2` and above chance for the effective sample size;
   the residual :data:`UNEXPLAINED_RATIO` x the scale, or its predicted part :data:`STRUCTURED_RATIO`
@@ -142,7 +141,11 @@ def since_reversal(t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
 
     A pre-sliding (Dahl) friction, a cable sheath's or a harmonic drive's hysteresis, builds up
     over a distance after each reversal, ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)``: a function of this
-    distance and the direction, which no law of ``q, q̇`` alone represents (outside the vocabulary)."""
+    distance and the direction, which no law of ``q, q̇`` alone represents (outside the vocabulary).
+    Not (yet) a variable of :func:`structure_r2`: on 4 s adversarial logs it named no hysteresis
+    (held-out n_eff ≈ 10-20 with noise low-passed over 50-200 ms puts the chance level of 24 bins
+    above R² = 1) and, in the cross-fitted noise residual, it turned a dead band's ``unexplained``
+    into a cause (seed 276568)."""
     o = np.argsort(t, kind="stable")
     sg = np.sign(dq[o])
     nz = np.flatnonzero(sg != 0)
@@ -169,8 +172,6 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
         out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True)
     s = (d.dq[:, j] > 0).astype(int)
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
-    x = since_reversal(d.t, d.q[:, j], d.dq[:, j])
-    out["q since reversal per direction"] = _binned_r2(x[:nf], rf, x[nf:], rh, by=(s[:nf], s[nf:]))
     out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
     return out
 
