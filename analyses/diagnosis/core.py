@@ -1318,6 +1318,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
     sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
     ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
+    ctx.nf = nf  # the fit rows, for the hyper-parameters an effect fits (a saturation level)
     # ---- noise that is not white: its lag-1 correlation and effective sample size, from what neither
     # the cheap candidates nor a piecewise-constant function of the joint's state explain
     # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's

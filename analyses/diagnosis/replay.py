@@ -348,6 +348,9 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     if unbalanced:
         split_note = (f"alternating {BLOCK_S:g} s blocks (the halves in time differ in direction of motion "
                       f"or range of q)")
+    elif split_at is None and not passive and not _command_balanced(tau, fit_rows, held_rows):
+        unbalanced = True
+        split_note = f"alternating {BLOCK_S:g} s blocks (the halves in time differ in the range of the commanded torque)"
     if passive and split_at is None:
         split_note = f"alternating {BLOCK_S:g} s blocks (a passive log: both parts see large and small swings)"
     if (passive or unbalanced) and split_at is None:
@@ -365,6 +368,10 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         warning = ("the fit and held-out parts differ in direction of motion or range of q: the held-out "
                    "test cannot separate direction-dependent laws (Coulomb friction, asymmetry) from an "
                    "offset, nor position-dependent laws outside the fitted range")
+    if split_at is None and not passive and not _command_balanced(tau, fit_rows, held_rows):
+        warning = ((warning + "; ") if warning else "") + (
+            "the fit and held-out parts differ in the range of the commanded torque: the held-out test "
+            "cannot check a law of the command's size (a torque saturation) beyond the smaller range")
     n_analysable = len(fit_rows) + len(held_rows)
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
@@ -416,6 +423,26 @@ def _balanced(dq: np.ndarray, q: np.ndarray, fit_rows: np.ndarray, held_rows: np
         qf, qh = q[fit_rows, j], q[held_rows, j]
         lo, hi = max(qf.min(), qh.min()), min(qf.max(), qh.max())
         if hi - lo < BALANCE_RANGE * max(np.ptp(qf), np.ptp(qh), 1e-12):
+            return False
+    return True
+
+
+def _command_balanced(tau: np.ndarray, fit_rows: np.ndarray, held_rows: np.ndarray) -> bool:
+    """Do both parts see the same range of the logged command on every actuated joint? Each part's
+    range of ``τ`` must cover :data:`BALANCE_RANGE` of the other's (the rule of :func:`_balanced`
+    for q). A law of the command's size (a torque saturation acts only where ``|u|`` exceeds its
+    level) cannot be fitted on a part whose commands stay below the level, nor tested on one that
+    never reaches it: a growing excitation split in halves in time puts all its large commands in
+    the second half (measured: adversarial draw 276609, the first half's largest ``|u|`` a quarter of
+    the second's and below the drawn level, the saturation seen on the held-out rows only)."""
+    if len(fit_rows) < 10 or len(held_rows) < 10:
+        return True
+    for j in range(tau.shape[1]):
+        uf, uh = tau[fit_rows, j], tau[held_rows, j]
+        if not (np.any(uf != 0) or np.any(uh != 0)):
+            continue
+        lo, hi = max(uf.min(), uh.min()), min(uf.max(), uh.max())
+        if hi - lo < BALANCE_RANGE * max(np.ptp(uf), np.ptp(uh), 1e-12):
             return False
     return True
 

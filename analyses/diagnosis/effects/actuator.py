@@ -38,8 +38,11 @@ import numpy as np
 
 from hiro.analyses.diagnosis.effects.base import EffectType, _local
 
-#: Fractions of the rows whose command lies beyond the saturation level on the grid.
-SAT_FRACTIONS = tuple(np.round(np.geomspace(0.01, 0.5, 16), 4))
+#: Fractions of the rows whose command lies beyond the saturation level on the grid: 1-50 % on a
+#: geometric grid, then up to 90 % (a controller whose integrator winds up while its actuator is
+#: saturated spends most of the time beyond the level: 68-84 % of the rows on the adversarial
+#: draws 276572 and 276599, where the grid's 50 % level lay far above the drawn one).
+SAT_FRACTIONS = tuple(np.round(np.geomspace(0.01, 0.5, 16), 4)) + (0.6, 0.7, 0.8, 0.9)
 #: Range of θ (1: a hard limit; below: a soft knee).
 LOSS_RANGE = (0.25, 1.0)
 
@@ -68,6 +71,7 @@ class _Actuator(EffectType):
             if not np.any(u != 0):
                 continue
             seen = set()
+            levels = []
             for frac in self.fractions:
                 lev = self.level(u, float(frac))
                 if not lev > 0 or round(lev, 12) in seen:
@@ -76,8 +80,43 @@ class _Actuator(EffectType):
                 ph = self.phi(u, lev)
                 if not np.any(ph != 0):
                     continue
+                levels.append(float(lev))
                 out.append(_local(ctx, self.name, j, [ph], 2, {self.level_name: float(lev)}))
+            fine = self.refined_level(ctx, j, levels)
+            if fine is not None and round(fine, 12) not in seen:
+                out.append(_local(ctx, self.name, j, [self.phi(u, fine)], 2, {self.level_name: fine}))
         return out
+
+    def refined_level(self, ctx, j: int, levels: list[float]) -> float | None:
+        """The level ``L`` [N·m] fitted on the **fit rows** only (``ctx.nf``; None when the context
+        does not know them): the grid level whose column, fitted beside the simpler laws of
+        :func:`level_basis`, leaves the least fit-row residual of joint ``j``, then a bounded scalar
+        search between its neighbours on the grid. A level is a fitted parameter (it is counted in
+        the candidate's two parameters); on the grid alone it is off by up to a grid step, and
+        where the command runs far beyond the level (a wound-up controller) a level off by δL
+        leaves ``δL sign(u)`` on most rows, many times the noise."""
+        from scipy.optimize import minimize_scalar
+
+        nf = getattr(ctx, "nf", None)
+        if not nf or len(levels) < 2:
+            return None
+        d = ctx.rows
+        u = d.tau[:nf, j]
+        y = u - ctx.tau_id[:nf, j]
+        B = level_basis(d, j, nf)
+
+        def rss(lev: float) -> float:
+            A = np.column_stack([B, self.phi(u, lev)])
+            res = y - A @ np.linalg.lstsq(A, y, rcond=None)[0]
+            return float(res @ res)
+
+        levels = sorted(levels)
+        k = int(np.argmin([rss(x) for x in levels]))
+        lo, hi = levels[max(k - 1, 0)], levels[min(k + 1, len(levels) - 1)]
+        if not hi > lo:
+            return None
+        best = minimize_scalar(rss, bounds=(lo, hi), method="bounded", options={"xatol": 1e-4 * hi})
+        return float(best.x) if best.success and best.fun <= rss(levels[k]) else None
 
     def params(self, theta, hyper, ctx, where):
         return {self.level_name: float(hyper[self.level_name]), "loss": float(theta[0])}
@@ -87,6 +126,16 @@ class _Actuator(EffectType):
 
     def bounds(self, ctx, cand):
         return np.array([LOSS_RANGE[0]]), np.array([LOSS_RANGE[1]])
+
+
+def level_basis(d, j: int, n: int) -> np.ndarray:
+    """The simpler laws a saturation column is fitted beside when its level is refined, on the
+    first ``n`` rows of ``d`` (n, 5): offset, smooth and sharp Coulomb, viscous, spring (those of
+    :func:`hiro.analyses.diagnosis.core.actuator_supported` but the gain of the model's torque)."""
+    from hiro.analyses.diagnosis.effects.base import smooth_sign
+
+    dq = d.dq[:n, j]
+    return np.column_stack([np.ones(n), smooth_sign(dq), np.sign(dq), dq, d.q[:n, j] - d.q[:n, j].mean()])
 
 
 class TorqueSaturation(_Actuator):
