@@ -32,7 +32,10 @@ and adds white noise: a test built on it proves little. Here, from a seed only:
   - ``actuator_dead_band``: the actuator gives ``sign(u) max(|u| − δ, 0)`` of the command ``u``,
     ``δ`` at most the median ``|u|`` (outside the generator's vocabulary from the start; a law of the
     logged command for it was tried and fits the measured torque to itself, see
-    :mod:`hiro.analyses.diagnosis.effects.actuator`);
+    :mod:`hiro.analyses.diagnosis.effects.actuator`); redrawn when the command never changes sign
+    nor enters the band (:data:`OFFSET_LIKE`): the actuator then only loses the constant ``δ``, a
+    torque offset on that trajectory (draw 276573: a finger joint held against gravity, ``u > δ``
+    on every row);
 
 * **noise is coloured and quantised**: torque noise is white noise low-passed by a first-order
   filter of time constant ``U(50, 200) ms`` and rescaled to the same RMS as
@@ -66,6 +69,10 @@ VOCABULARY = ("coulomb_friction", "viscous_friction", "armature", "mass_error", 
               "torque_sensor_gain", "torque_saturation")
 OUTSIDE = ("periodic_disturbance", "hysteresis_friction", "detent", "actuator_dead_band")
 SETUPS = ("hiro3", "hiro3+knife", "pendulum")
+#: A dead band whose signature ``sign(u) min(|u|, δ)`` departs from its mean by less than this
+#: fraction of its RMS (correlation with a constant above 0.999, the rule of a mass error that
+#: looks like an armature) is that of a torque offset: redrawn.
+OFFSET_LIKE = float(np.sqrt(1 - 0.999 ** 2))
 
 
 def _perturbation(rng, setup: str):
@@ -117,7 +124,13 @@ def _size_extra(rng, setup: str, log: Log, eff: str, where: str) -> Hidden | Non
         # size; δ at most the median |τ| (an actuator that drops most of its commands is not controlled)
         top = float(np.median(np.abs(tau)))
         for band in np.linspace(0.02, 1.0, 50) * top:
-            if np.sqrt(np.mean(np.minimum(np.abs(tau), band) ** 2)) >= snr * sigma:
+            sig = np.sign(tau) * np.minimum(np.abs(tau), band)
+            if np.sqrt(np.mean(sig ** 2)) >= snr * sigma:
+                # a command that never changes sign nor enters the band only loses the constant δ:
+                # that is a torque offset, not something a log can call a dead band (redrawn, as a
+                # mass error whose signature is an armature's, hidden.py)
+                if np.std(sig) < OFFSET_LIKE * np.sqrt(np.mean(sig ** 2)):
+                    return None
                 return Hidden(eff, where, {"dead_band": float(band)})
         return None
     if eff == "periodic_disturbance":

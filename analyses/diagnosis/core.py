@@ -1183,6 +1183,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
     ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
     unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+    unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
     sigma_tol = np.zeros(n_dof)
     if unexpl:  # the model's stated uncertainty on those joints, added to the noise scale
         from hiro.analyses.diagnosis.tolerance import tolerance_scale
@@ -1190,6 +1191,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         sigma_tol = tolerance_scale(extended, rows, [nominal.joints.index(u["where"]) for u in unexpl])
         sigma_u = np.sqrt(sigma_u ** 2 + sigma_tol ** 2)
         unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
         for u in unexpl:
             u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -1200,12 +1202,34 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = extended.residual(rows)
         unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]
             if tried:
                 u["partly_fitted_by"] = tried
     return causes, extended, r_ext, unexpl
+
+
+def _still_named(ambiguous: list[dict], causes: list[Cause]) -> list[dict]:
+    """The ``ambiguous`` entries whose kept causes are all still named (a cause moved into an
+    ``unexplained`` residual takes its ambiguity with it)."""
+    named = {(c.effect, c.where) for c in causes}
+    return [a for a in ambiguous if all((k["effect"], k["where"]) in named for k in a["kept"])]
+
+
+def _command_steps(data: Data, rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
+                   unexpl: list[dict], ne, ne_held) -> list[dict]:
+    """``unexplained`` entries for a step of the residual where the command changes sign (an actuator
+    dead band, outside the vocabulary: :mod:`hiro.analyses.diagnosis.command`) on the joints not
+    already in ``unexpl``; none on a passive log (no command). ``ne``: the effective sample sizes
+    (:func:`noise_model`), ``ne_held`` the cross-fitted held-out ones (the unexplained verdict's)."""
+    from hiro.analyses.diagnosis.command import command_step_entries
+
+    if data.passive:
+        return []
+    sizes = None if ne is None else (ne[0], ne[1] if ne_held is None else ne_held)
+    return command_step_entries(rows, r_ext, nf, sigma, joints, {u["where"] for u in unexpl}, sizes)
 
 
 def _cause_gains(setup, nominal: Replay, data: Data, causes: list[Cause], r: np.ndarray, r_ext: np.ndarray,
@@ -1338,6 +1362,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
                                                             progress_on)
+    ambiguous = _still_named(ambiguous, causes)
     # ---- replays and gain
     f_nom = nominal.forward(data, "held")
     f_ext = extended.forward(data, "held")
