@@ -1,0 +1,96 @@
+"""Issue 9, the actuator: a torque saturation whose large commands a split in halves would put in
+one part, and an actuator dead band (outside the vocabulary) that must come back ``unexplained``
+rather than as the offset or gain that takes part of it. Hidden effects from the adversarial
+generator (perturbed plant, re-simulated effect, coloured quantised noise); the analysis is never
+told what was drawn."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hiro.analyses.diagnosis.core import diagnose
+
+from test_diagnosis_physics import draw_seed  # one copy (tests/ is on sys.path)
+
+
+def _first(seed: int, effect: str, **kw):
+    """The first adversarial draw of ``effect`` on the pendulum from ``seed`` on (4 s logs)."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
+
+    for s in range(seed, seed + 200):
+        c = draw_adversarial(s, duration=4.0, **kw)
+        if c.setup == "pendulum" and len(c.hidden) == 1 and c.hidden[0].effect == effect:
+            return s, c
+    raise AssertionError(f"no {effect} on the pendulum drawn from seeds {seed}..{seed + 199}")
+
+
+def test_a_saturation_whose_large_commands_come_late_is_named():
+    """A saturation on a pendulum whose excitation grows: halves in time would hold the commands
+    beyond the level out of the fit (draw 276609: the first half's largest |u| below the level),
+    the split balances the range of the command instead; named with its limit, nothing left."""
+    s, case = _first(draw_seed(276609), "torque_saturation", outside=False)
+    print(f"saturation seed {s}")
+    d = diagnose(case.log, keep_series=False)
+    assert d.names() == {("torque_saturation", "servo")}, (s, d.names(), d.unexplained)
+    assert d.causes[0].params["limit"] == pytest.approx(case.hidden[0].params["limit"], rel=0.15), (s, d.causes[0].params)
+    assert not d.unexplained, (s, d.unexplained)
+
+
+def test_a_dead_band_is_unexplained_not_a_cause():
+    """An actuator dead band ``sign(u) max(|u| − δ, 0)`` (outside the vocabulary): the pendulum's
+    residual steps where the command changes sign; no cause is named (draw 276605 named a mass
+    error, a gain that takes the part following u) and the servo is ``unexplained`` with the step."""
+    s, case = _first(draw_seed(276605), "actuator_dead_band", outside=True)
+    print(f"dead band seed {s}")
+    d = diagnose(case.log, keep_series=False)
+    assert not d.causes, (s, d.names())
+    assert [u["where"] for u in d.unexplained] == ["servo"], (s, d.unexplained)
+    assert not d.ambiguous, (s, d.ambiguous)  # no ambiguity left of a cause that is not named
+
+
+class _Rows:
+    def __init__(self, tau, dq):
+        self.tau, self.dq = tau[:, None], dq[:, None]
+
+
+def test_the_command_step_tells_a_dead_band_from_friction_and_noise():
+    """:func:`command_step` on synthetic rows: a step where the command changes sign is supported;
+    a Coulomb friction (a step where the *velocity* changes sign, the command leading it), an
+    offset and a gain are not, nor is low-passed noise of the same size."""
+    from scipy.signal import lfilter
+
+    from hiro.analyses.diagnosis.command import command_step
+
+    rng = np.random.default_rng(draw_seed(5))
+    n = 4000
+    t = np.arange(n) * 1e-3
+    q = 0.5 * np.sin(2 * np.pi * 0.7 * t) + 0.2 * np.sin(2 * np.pi * 1.9 * t)
+    dq = np.gradient(q, t)
+    u = 0.05 * np.gradient(dq, t) / 20 + 0.02 * np.sign(dq) + 0.01  # leads the velocity
+    noise = lfilter([1.0], [1.0, -np.exp(-1e-3 / 0.1)], rng.normal(size=n))
+    noise *= 2e-3 / noise.std()
+    idx = np.concatenate([np.flatnonzero((t % 1.0) < 0.5), np.flatnonzero((t % 1.0) >= 0.5)])  # blocks
+    rows, nf = _Rows(u[idx], dq[idx]), int(np.sum((t % 1.0) < 0.5))
+    ne = (40.0, 40.0)
+    band = 0.006
+    for law, supported in ((np.sign(u) * np.minimum(np.abs(u), band), True), (0.006 * np.tanh(dq / 0.02), False),
+                           (np.full(n, 0.006), False), (0.1 * u, False), (np.zeros(n), False)):
+        r = (law + noise)[idx][:, None]
+        st = command_step(rows, r, nf, 0, ne)
+        assert st is not None and st["supported"] == supported, (supported, st)
+    assert command_step(_Rows(np.abs(u[idx]) + 0.01, dq[idx]), noise[idx][:, None], nf, 0, ne) is None  # one sign
+
+
+def test_a_dead_band_that_is_an_offset_on_its_trajectory_is_not_drawn():
+    """The generator's observability rule: a command that never changes sign nor enters the band
+    loses only the constant δ (a torque offset): no dead band is drawn there; one that crosses zero is."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.adversarial import _size_extra
+
+    t = np.linspace(0, 4, 4001)
+    for tau, drawn in ((0.05 + 0.01 * np.sin(3 * t), False), (0.05 * np.sin(3 * t), True)):
+        log = SimpleNamespace(q={"servo": np.sin(t)}, dq={"servo": np.cos(t)}, tau={"servo": tau}, t=t)
+        h = _size_extra(np.random.default_rng(0), "pendulum", log, "actuator_dead_band", "servo")
+        assert (h is not None) == drawn, (drawn, h)
