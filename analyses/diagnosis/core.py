@@ -453,6 +453,8 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     from hiro.analyses.diagnosis.effects import smooth_sign
 
     j = int(cand.cols[0])
+    if not delivered_torque_shown(cand, rows, tau_id):
+        return False
     y = r[:, j]
     dq = rows.dq[:, j]
     B = np.column_stack([np.ones(len(y)), smooth_sign(dq), np.sign(dq), dq, rows.q[:, j] - rows.q[:nf, j].mean(),
@@ -462,6 +464,28 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
         res.append(float(np.sqrt(np.mean((y[nf:] - A[nf:] @ th) ** 2))))
     return res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT
+
+
+#: On the rows whose command exceeds a saturation's level, the RMS of the model's torque τ_ID must
+#: reach this fraction of the level (measured: 0.98-1.07 on the drawn saturations, 0.06 on the slow sweep).
+DELIVERED_SHOWN = 0.5
+
+
+def delivered_torque_shown(cand: Candidate, rows, tau_id: np.ndarray) -> bool:
+    """Does the motion show the torque a saturated actuator delivers? Beyond the level ``L`` the
+    actuator delivers ``(1 − θ) u + θ L sign(u)``, at least ``L`` in size: the motion (the model's
+    torque ``τ_ID`` of those rows, (n, n_dof) [N·m]) must need a torque of that order,
+    RMS ≥ :data:`DELIVERED_SHOWN` ``L``. Where the motion needs almost no torque (a slow sweep without
+    gravity: ``τ_ID`` ≈ 0), any law of the command is what the friction and springs take, and a low
+    level beside a Coulomb friction of the same size sums to the command itself (it fits the
+    measured torque to itself: on the slow sweep a level of 0.0225 N m beside a Coulomb friction of
+    0.0224 N m, in place of the true 0.07 N m Coulomb, spring and cable ripple)."""
+    j = int(cand.cols[0])
+    lim = float(cand.hyper.get("limit", 0.0))
+    beyond = np.abs(rows.tau[:, j]) > lim
+    if lim <= 0 or not beyond.any():
+        return False
+    return float(np.sqrt(np.mean(tau_id[beyond, j] ** 2))) >= DELIVERED_SHOWN * lim
 
 
 def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
