@@ -483,6 +483,8 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     from hiro.analyses.diagnosis.effects import smooth_sign
 
     j = int(cand.cols[0])
+    if not delivered_torque_shown(cand, rows, tau_id):
+        return False
     y = r[:, j]
     dq = rows.dq[:, j]
     B = np.column_stack([np.ones(len(y)), smooth_sign(dq), np.sign(dq), dq, rows.q[:, j] - rows.q[:nf, j].mean(),
@@ -492,6 +494,28 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
         res.append(float(np.sqrt(np.mean((y[nf:] - A[nf:] @ th) ** 2))))
     return res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT
+
+
+#: On the rows whose command exceeds a saturation's level, the RMS of the model's torque τ_ID must
+#: reach this fraction of the level (measured: 0.98-1.07 on the drawn saturations, 0.06 on the slow sweep).
+DELIVERED_SHOWN = 0.5
+
+
+def delivered_torque_shown(cand: Candidate, rows, tau_id: np.ndarray) -> bool:
+    """Does the motion show the torque a saturated actuator delivers? Beyond the level ``L`` the
+    actuator delivers ``(1 − θ) u + θ L sign(u)``, at least ``L`` in size: the motion (the model's
+    torque ``τ_ID`` of those rows, (n, n_dof) [N·m]) must need a torque of that order,
+    RMS ≥ :data:`DELIVERED_SHOWN` ``L``. Where the motion needs almost no torque (a slow sweep without
+    gravity: ``τ_ID`` ≈ 0), any law of the command is what the friction and springs take, and a low
+    level beside a Coulomb friction of the same size sums to the command itself (it fits the
+    measured torque to itself: on the slow sweep a level of 0.0225 N m beside a Coulomb friction of
+    0.0224 N m, in place of the true 0.07 N m Coulomb, spring and cable ripple)."""
+    j = int(cand.cols[0])
+    lim = float(cand.hyper.get("limit", 0.0))
+    beyond = np.abs(rows.tau[:, j]) > lim
+    if lim <= 0 or not beyond.any():
+        return False
+    return float(np.sqrt(np.mean(tau_id[beyond, j] ** 2))) >= DELIVERED_SHOWN * lim
 
 
 def _snr(contrib: np.ndarray, sigma: np.ndarray) -> float:
@@ -1215,6 +1239,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
     ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
     unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+    unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
     sigma_tol = np.zeros(n_dof)
     if unexpl:  # the model's stated uncertainty on those joints, added to the noise scale
         from hiro.analyses.diagnosis.tolerance import tolerance_scale
@@ -1222,6 +1247,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         sigma_tol = tolerance_scale(extended, rows, [nominal.joints.index(u["where"]) for u in unexpl])
         sigma_u = np.sqrt(sigma_u ** 2 + sigma_tol ** 2)
         unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
         for u in unexpl:
             u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -1232,12 +1258,34 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = extended.residual(rows)
         unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
+        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]
             if tried:
                 u["partly_fitted_by"] = tried
     return causes, extended, r_ext, unexpl
+
+
+def _still_named(ambiguous: list[dict], causes: list[Cause]) -> list[dict]:
+    """The ``ambiguous`` entries whose kept causes are all still named (a cause moved into an
+    ``unexplained`` residual takes its ambiguity with it)."""
+    named = {(c.effect, c.where) for c in causes}
+    return [a for a in ambiguous if all((k["effect"], k["where"]) in named for k in a["kept"])]
+
+
+def _command_steps(data: Data, rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
+                   unexpl: list[dict], ne, ne_held) -> list[dict]:
+    """``unexplained`` entries for a step of the residual where the command changes sign (an actuator
+    dead band, outside the vocabulary: :mod:`hiro.analyses.diagnosis.command`) on the joints not
+    already in ``unexpl``; none on a passive log (no command). ``ne``: the effective sample sizes
+    (:func:`noise_model`), ``ne_held`` the cross-fitted held-out ones (the unexplained verdict's)."""
+    from hiro.analyses.diagnosis.command import command_step_entries
+
+    if data.passive:
+        return []
+    sizes = None if ne is None else (ne[0], ne[1] if ne_held is None else ne_held)
+    return command_step_entries(rows, r_ext, nf, sigma, joints, {u["where"] for u in unexpl}, sizes)
 
 
 def _cause_gains(setup, nominal: Replay, data: Data, causes: list[Cause], r: np.ndarray, r_ext: np.ndarray,
@@ -1350,6 +1398,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
     sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
     ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
+    ctx.nf = nf  # the fit rows, for the hyper-parameters an effect fits (a saturation level)
     # ---- noise that is not white: its lag-1 correlation and effective sample size, from what neither
     # the cheap candidates nor a piecewise-constant function of the joint's state explain
     # a free swing is itself periodic in time: there a sinusoid in time is the motion's, not noise's
@@ -1370,6 +1419,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
                                                             progress_on)
+    ambiguous = _still_named(ambiguous, causes)
     # ---- replays and gain
     f_nom = nominal.forward(data, "held")
     f_ext = extended.forward(data, "held")
