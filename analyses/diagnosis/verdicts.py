@@ -134,33 +134,6 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False) ->
     return 1.0 - float(np.sum((y - pred) ** 2)) / den, nb
 
 
-def since_reversal(t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-    """Distance travelled since the last reversal of the motion, ``|q − q_rev|`` [rad] (n,), with
-    ``q_rev`` the position at the last sign change of ``q̇`` before each row (rows taken in time
-    order, whichever part they belong to; the first row counts as a reversal).
-
-    A pre-sliding (Dahl) friction, a cable sheath's or a harmonic drive's hysteresis, builds up
-    over a distance after each reversal, ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)``: a function of this
-    distance and the direction, which no law of ``q, q̇`` alone represents (outside the vocabulary).
-    Not (yet) a variable of :func:`structure_r2`: on 4 s adversarial logs it named no hysteresis
-    (held-out n_eff ≈ 10-20 with noise low-passed over 50-200 ms puts the chance level of 24 bins
-    above R² = 1) and, in the cross-fitted noise residual, it turned a dead band's ``unexplained``
-    into a cause (seed 276568)."""
-    o = np.argsort(t, kind="stable")
-    sg = np.sign(dq[o])
-    nz = np.flatnonzero(sg != 0)
-    if not len(nz):
-        return np.zeros(len(q))
-    # a zero velocity keeps the previous direction
-    sg = sg[nz[np.clip(np.searchsorted(nz, np.arange(len(sg)), side="right") - 1, 0, len(nz) - 1)]]
-    start = np.r_[True, sg[1:] != sg[:-1]]
-    last = np.maximum.accumulate(np.where(start, np.arange(len(sg)), 0))
-    qs = q[o]
-    out = np.empty(len(q))
-    out[o] = np.abs(qs - qs[last])
-    return out
-
-
 def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction."""
     d = rows
