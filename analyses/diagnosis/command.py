@@ -17,7 +17,10 @@ and without a column ``sign(u)``; the step is **supported** when, as for a candi
 (:func:`hiro.analyses.diagnosis.core._eligible`), it lowers the fit BIC and the held-out
 log-likelihood by :data:`hiro.analyses.diagnosis.core.BIC_MARGIN` (with the effective sample sizes
 of coloured noise) and the held-out RMS by :data:`STEP_REDUCTION`, the command changing sign on at
-least :data:`MIN_SIGN_ROWS` of each part's rows.
+least :data:`MIN_SIGN_ROWS` of each part's rows. As for every ``unexplained`` entry
+(:data:`hiro.analyses.diagnosis.verdicts.STRUCTURED_RATIO`), the part of the held-out residual the
+step predicts must be at least twice the noise scale: a step 20 % of a residual at the noise level
+is not a residual "well above noise".
 """
 
 from __future__ import annotations
@@ -73,23 +76,21 @@ def command_step_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, jo
     for the joints not in ``skip`` whose residual ``r_ext`` (n, n_dof) [N·m] after the named causes
     has a supported step where the command changes sign (:func:`command_step`); ``sigma`` (n_dof,)
     [N·m]; ``ne``: effective sample sizes (fit (n_dof,), held-out (n_dof,)) or None."""
-    import os
-
     from hiro.analyses.diagnosis.core import _main_frequency
+    from hiro.analyses.diagnosis.verdicts import STRUCTURED_RATIO
 
     out = []
     for j, name in enumerate(joints):
         if name in skip or not np.any(rows.tau[:, j] != 0):
             continue
         st = command_step(rows, r_ext, nf, j, None if ne is None else (ne[0][j], ne[1][j]))
-        if os.environ.get("HIRO_DEBUG_CMD") and st is not None:
-            print("   command step", name, {k: round(v, 3) if isinstance(v, float) else v for k, v in st.items()},
-                  "sigma", float(sigma[j]))
         if st is None or not st["supported"]:
             continue
         rh = r_ext[nf:, j]
         size = float(np.sqrt(np.mean(rh ** 2)))
         r2 = 1.0 - (1.0 - st["heldout_reduction"]) ** 2
+        if math.sqrt(r2) * size < STRUCTURED_RATIO * float(sigma[j]):
+            continue  # the step's part of the held-out residual is not above the noise (verdicts' rule)
         out.append({"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
                     "ratio": size / float(sigma[j]),
                     "ratio_fit_rows": float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j]),
