@@ -638,6 +638,8 @@ def _forward_candidates(fitter: _Fitter, ctx: Context, cands: list[Candidate], c
         if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
             continue  # a richer law of the same family must earn its parameters on held-out data
         st["heldout_score"] = st["heldout_delta_loglik"] + k_extra * math.log(max(2, nh))
+        if st["heldout_score"] >= 0:
+            continue  # the held-out gain does not pay for the parameters (BIC's penalty, on held-out rows)
         eligible.append((st, cand, theta, params, rival))
         if best is None or st["heldout_score"] < best[0]["heldout_score"]:
             best = eligible[-1]
