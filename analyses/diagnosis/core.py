@@ -440,7 +440,7 @@ PERIODIC_BANDS = 4
 POLY_DEGREE = 3
 
 
-def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
+def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dict | None = None) -> bool:
     """Is the periodic structure of a ``cogging_torque`` candidate supported by the data?
 
     A Fourier series of two or more periods over the range also fits a smooth residual (what the
@@ -449,17 +449,28 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int) -> bool:
     and the cubic plus the candidate's Fourier columns; on the held-out rows of **each quarter of
     the range of q** (:data:`PERIODIC_BANDS` quantile bands of the fit rows' q), the Fourier columns
     must lower the RMS by :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a local detent
-    gains in one band only; a cogging of two or more periods over the range gains in every band."""
+    gains in one band only; a cogging of two or more periods over the range gains in every band.
+    ``cubic``: a dict kept by the caller across the candidates of one residual, holding each joint's
+    cubic columns and cubic-only held-out residual (the same for every candidate of the joint;
+    computed once)."""
     j = int(cand.cols[0])
     q = rows.q[:, j]
     y = r[:, j]
-    qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
-    P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+    if cubic is None or j not in cubic:
+        qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
+        P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+        th = np.linalg.lstsq(P[:nf], y[:nf], rcond=None)[0]
+        entry = (P, y[nf:] - P[nf:] @ th)
+        if cubic is not None:
+            cubic[j] = entry
+    else:
+        entry = cubic[j]
+    P, res_cubic = entry
     F = np.column_stack([P, cand.phi[:, 0, :]])
-    res = []
-    for A in (P, F):
-        th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
-        res.append(y[nf:] - A[nf:] @ th)
+    # normal equations (the columns are standardised q powers and unit sinusoids: well conditioned)
+    Ff = F[:nf]
+    th, *_ = np.linalg.lstsq(Ff.T @ Ff, Ff.T @ y[:nf], rcond=None)
+    res = [res_cubic, y[nf:] - F[nf:] @ th]
     qh = q[nf:]
     edges = np.quantile(q[:nf], np.linspace(0, 1, PERIODIC_BANDS + 1))
     band = np.clip(np.searchsorted(edges, qh, side="right") - 1, 0, PERIODIC_BANDS - 1)
@@ -1186,7 +1197,8 @@ def _eligible_candidates(cands: list[Candidate], data: Data, rows, r: np.ndarray
     function of q), a torque saturation support beyond the laws it resembles
     (:func:`actuator_supported`). ``r``, ``tau_id`` (n, n_dof) [N·m]. Returns the candidates kept."""
     n_before = len(cands)
-    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive or periodic_supported(c, rows, r, nf))
+    cubic: dict = {}
+    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive or periodic_supported(c, rows, r, nf, cubic))
              and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
