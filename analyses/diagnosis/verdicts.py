@@ -292,14 +292,13 @@ def partial_causes(causes, unexpl: list[dict], joints: list[str]) -> list:
     return out
 
 
-def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np.ndarray) -> list[dict]:
-    """For each named cause, another candidate on its joints that explains the data as well when
-    put in its place (joint refit): fit BIC within :data:`AMBIGUOUS_BIC`, held-out weighted RMS
-    within :data:`AMBIGUOUS_HELDOUT`. Cheap: linear refits on the first-order regressors."""
-    from hiro.analyses.diagnosis.core import _family, _plausible_all, _snr, _total, MIN_SNR
+def _swap_base(fitter, causes, r: np.ndarray, nf: int):
+    """What a swap of one named cause is measured against: ``(resid, base_cs, cur, k, bic0)`` with
+    ``resid(cs)`` the residual (n, n_dof) [N·m] and θs of the candidates ``cs`` refitted jointly,
+    ``base_cs`` the named causes' candidates, ``cur`` their residual, ``k`` their parameter count
+    and ``bic0`` the fit rows' BIC."""
+    from hiro.analyses.diagnosis.core import _total
 
-    if not causes or any(c.cand is None for c in causes):
-        return []
     n_dof = r.shape[1]
 
     def resid(cs):
@@ -313,6 +312,19 @@ def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: n
     cur, _ = resid(base_cs)
     k = sum(c.n_params for c in base_cs)
     bic0, _ = _total(cur, nf, k, fitter.ne)
+    return resid, base_cs, cur, k, bic0
+
+
+def ambiguous_swaps(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np.ndarray) -> list[dict]:
+    """For each named cause, another candidate on its joints that explains the data as well when
+    put in its place (joint refit): fit BIC within :data:`AMBIGUOUS_BIC`, held-out weighted RMS
+    within :data:`AMBIGUOUS_HELDOUT`. Cheap: linear refits on the first-order regressors."""
+    from hiro.analyses.diagnosis.core import _family, _plausible_all, _snr, _total, MIN_SNR
+
+    if not causes or any(c.cand is None for c in causes):
+        return []
+    n_dof = r.shape[1]
+    resid, base_cs, cur, k, bic0 = _swap_base(fitter, causes, r, nf)
     w = 1.0 / sigma
     out = []
     for i, c in enumerate(causes):
@@ -363,18 +375,7 @@ def ambiguous_hump(fitter, ctx, cands, causes, r: np.ndarray, nf: int, sigma: np
     if not causes or any(c.cand is None for c in causes):
         return []
     n_dof = r.shape[1]
-
-    def resid(cs):
-        ths = fitter.solve(cs)
-        out = r.copy()
-        for c, th in zip(cs, ths):
-            out -= fitter.contribution(c, th, n_dof)
-        return out, ths
-
-    base_cs = [c.cand for c in causes]
-    cur, _ = resid(base_cs)
-    k = sum(c.n_params for c in base_cs)
-    bic0, _ = _total(cur, nf, k, fitter.ne)
+    resid, base_cs, cur, k, bic0 = _swap_base(fitter, causes, r, nf)
     w = 1.0 / sigma
     out = []
     for i, c in enumerate(causes):
