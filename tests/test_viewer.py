@@ -296,8 +296,11 @@ def test_server_dies_with_a_killed_parent(tmp_path):
 
 
 def test_ctrl_c_stops_serving_and_the_server(tmp_path):
+    # Ctrl-C as in a terminal: a suite started in the background without job control (`cmd &` in a
+    # script) runs with SIGINT ignored, which every child inherits; restore the default for the child
     p = subprocess.Popen([str(Path(sys.executable).with_name("hiro")), "view", "knife", "--settle", "0"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         lines = []
         for _ in range(40):
