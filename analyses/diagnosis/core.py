@@ -43,7 +43,6 @@ Pipeline (one function, :func:`diagnose`, that the CLI, the tests and the benchm
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -642,8 +641,6 @@ def _forward_candidates(fitter: _Fitter, ctx: Context, cands: list[Candidate], c
             continue
         if rival is None and st["delta_bic"] < -BIC_MARGIN:
             fitgood.append((st["delta_bic"], cand))
-        if os.environ.get("HIRO_DEBUG_SEL"):
-            print("     ", cand.effect, cand.where, {k: round(v, 2) for k, v in st.items()})
         if not _eligible(st, k_extra, nh):
             continue
         if rival is not None and k_extra > 0 and st["heldout_reduction"] < UPGRADE_REDUCTION:
