@@ -242,7 +242,7 @@ def _stats(r_old: np.ndarray, r_new: np.ndarray, cols: np.ndarray, nf: int, sigm
 
 
 def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_white: np.ndarray,
-                periodic: bool = True, floor: np.ndarray | None = None):
+                periodic: bool = True, floor: np.ndarray | None = None, level: bool = False):
     """The noise of each joint's residual when it is not white: ``(σ, (n_eff fit, n_eff held),
     ρ₁)``, each (n_dof,).
 
@@ -259,7 +259,10 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     assumes white noise (``Var Δr = 2σ²(1 − ρ₁)``): ``σ = σ_white / √(1 − ρ₁)``; its effective
     sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion.
     ``floor``: ``(σ_raw, floors)`` of :func:`noise_floor` (:func:`_coloured_scale`: a floor is a
-    level, not a difference-based scale, so the colour correction does not multiply it)."""
+    level, not a difference-based scale, so the colour correction does not multiply it).
+    ``level``: the scales (``σ`` and ``noise_model.sigma_fine``) are held at least at the
+    cross-validated level of :func:`heldout_noise_level` (an actively driven log; on a passive one
+    the residual is the model's own error, not a sensor noise)."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
@@ -307,12 +310,71 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = _coloured_scale(sigma_white, rho1, floor)
     noise_model.sigma_fine = _coloured_scale(sigma_white, np.minimum(rho1, rho1_fine), floor)
+    if level:
+        lv = heldout_noise_level(cands, r, rows, periodic)
+        sigma, noise_model.sigma_fine = np.maximum(sigma, lv), np.maximum(noise_model.sigma_fine, lv)
     ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
     return sigma, ne, rho1
 
 
 NOISE_BINS = 12
 NOISE_FINE_BINS = 48
+#: Contiguous blocks of rows of the cross-validated noise level (:func:`heldout_noise_level`).
+LEVEL_FOLDS = 8
+
+
+def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: bool = True) -> np.ndarray:
+    """Per joint noise level (n_dof,) [N·m] of the residual ``r`` (n, n_dof) that its own fit does not
+    absorb: :func:`hiro.analyses.diagnosis.noise.crossvalidated_level` of the joint's column on
+    every candidate regressor that reaches it (as :func:`saturated_residual`) and the
+    :data:`NOISE_BINS` quantile-bin indicators of its ``q`` (per direction of motion), ``q̇``, ``q̈``
+    and ``τ`` (the bins of :func:`noise_model`) and, ``periodic``, the best sinusoid in time of what
+    those leave (its shape; a disturbance periodic in time is not noise), :data:`LEVEL_FOLDS` blocks of rows.
+
+    Why: a torque noise low-passed over 50-200 ms has only 10-40 independent samples in a 4 s log;
+    the ~85 in-sample parameters of the saturated residual and its bins absorb half its variance
+    (and raise its apparent whiteness: ``1 − ρ₁`` grows), so ``σ_white/√(1 − ρ₁)`` came out at
+    0.4-0.6 of the generator's 0.02 N·m on the wrist joints (arm_j4-6), where the model torque is
+    small and nothing else floors the scale; a law fitted to the noise (a spring, an offset, a gain)
+    then passed :data:`MIN_SNR` at 1.6 "noises". Held-out blocks see the noise whole; the product
+    with the in-sample residual cancels what the fit takes (module docstring of
+    :mod:`hiro.analyses.diagnosis.noise`)."""
+    from hiro.analyses.diagnosis.noise import crossvalidated_level
+    from hiro.analyses.diagnosis.verdicts import best_sinusoid
+
+    n, n_dof = r.shape
+    by_col: dict[int, list] = {}
+    for c in cands:
+        if c.effect in MEASURED_REGRESSORS:
+            continue
+        for k, j in enumerate(np.asarray(c.cols, int)):
+            by_col.setdefault(int(j), []).append(c.phi[:, k, :])
+    out = np.zeros(n_dof)
+    for j in range(n_dof):
+        cols = list(by_col.get(j, []))
+        for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
+                      (rows.ddq[:, j], None), (rows.tau[:, j], None)):
+            cols.append(_bin_indicators(v, by))
+        X = np.concatenate(cols, axis=1)
+        sine = best_sinusoid(rows.t, _project_out(X, r[:, j])) if periodic else None
+        if sine is not None:
+            X = np.column_stack([X, sine(rows.t)])
+        out[j] = crossvalidated_level(X, r[:, j], LEVEL_FOLDS)
+    return out
+
+
+def _bin_indicators(v: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
+    """Indicator columns (n, bins) of the quantile bins of ``v`` (those of :func:`_bin_means`), split by ``by``."""
+    if np.std(v) == 0:
+        return np.zeros((len(v), 0))
+    edges = np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1)))
+    nb = max(1, len(edges) - 1)
+    b = np.clip(np.searchsorted(edges, v, side="right") - 1, 0, nb - 1)
+    if by is not None:
+        b, nb = b + nb * by, 2 * nb
+    M = np.zeros((len(v), nb))
+    M[np.arange(len(v)), b] = 1.0
+    return M
 
 
 def _coloured_scale(sigma_white: np.ndarray, rho1: np.ndarray, floor: tuple | None) -> np.ndarray:
@@ -1416,7 +1478,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
     cheap = _add_candidates(ctx, False, [], twins)
     sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
-                                  floor=noise_floor(r[:nf], tau_id[:nf], effort))
+                                  floor=noise_floor(r[:nf], tau_id[:nf], effort), level=not data.passive)
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen
