@@ -260,9 +260,12 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     sample sizes (:mod:`hiro.analyses.diagnosis.noise`) enter every likelihood and information criterion.
     ``floor``: ``(σ_raw, floors)`` of :func:`noise_floor` (:func:`_coloured_scale`: a floor is a
     level, not a difference-based scale, so the colour correction does not multiply it).
-    ``level``: the scales (``σ`` and ``noise_model.sigma_fine``) are held at least at the
-    cross-validated level of :func:`heldout_noise_level` (an actively driven log; on a passive one
-    the residual is the model's own error, not a sensor noise)."""
+    ``level``: ``σ`` is held at least at the cross-validated level of :func:`heldout_noise_level`
+    (an actively driven log; on a passive one the residual is the model's own error, not a sensor
+    noise). ``noise_model.sigma_fine``, the ``unexplained`` verdict's scale, is not: that verdict
+    has its own guard against slow noise (the held-out R² of a structure against its cross-fitted
+    chance level), and a structure outside the vocabulary (a detent, a hysteresis) that the level's
+    bins do not represent would raise the level and hide itself."""
     from hiro.analyses.diagnosis.noise import autocorrelation, effective_n_columns
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
@@ -311,8 +314,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     sigma = _coloured_scale(sigma_white, rho1, floor)
     noise_model.sigma_fine = _coloured_scale(sigma_white, np.minimum(rho1, rho1_fine), floor)
     if level:
-        lv = heldout_noise_level(cands, r, rows, periodic)
-        sigma, noise_model.sigma_fine = np.maximum(sigma, lv), np.maximum(noise_model.sigma_fine, lv)
+        sigma = np.maximum(sigma, heldout_noise_level(cands, r, rows, periodic))
     ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
     return sigma, ne, rho1
 
@@ -326,7 +328,7 @@ LEVEL_FOLDS = 8
 def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: bool = True) -> np.ndarray:
     """Per joint noise level (n_dof,) [N·m] of the residual ``r`` (n, n_dof) that its own fit does not
     absorb: :func:`hiro.analyses.diagnosis.noise.crossvalidated_level` of the joint's column on
-    every candidate regressor that reaches it (as :func:`saturated_residual`) and the
+    every candidate regressor that reaches it (those of measured signals included) and the
     :data:`NOISE_BINS` quantile-bin indicators of its ``q`` (per direction of motion), ``q̇``, ``q̈``
     and ``τ`` (the bins of :func:`noise_model`) and, ``periodic``, the best sinusoid in time of what
     those leave (its shape; a disturbance periodic in time is not noise), :data:`LEVEL_FOLDS` blocks of rows.
@@ -344,9 +346,7 @@ def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: b
 
     n, n_dof = r.shape
     by_col: dict[int, list] = {}
-    for c in cands:
-        if c.effect in MEASURED_REGRESSORS:
-            continue
+    for c in cands:  # the regressors of the measured signals too (a delay's τ̇): what they explain is no noise
         for k, j in enumerate(np.asarray(c.cols, int)):
             by_col.setdefault(int(j), []).append(c.phi[:, k, :])
     out = np.zeros(n_dof)
