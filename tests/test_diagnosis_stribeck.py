@@ -71,3 +71,31 @@ def test_stribeck_on_the_pendulum_is_named_and_coulomb_is_not_read_as_stribeck()
     assert not [a for a in d2.ambiguous if any(x["effect"] == "stribeck_friction" for x in a["alternative"])], (
         s2, d2.ambiguous)
     assert abs(d2.causes[0].params["f_c"] / case2.hidden[0].params["f_c"] - 1) < 0.15, (s2, d2.causes[0].params)
+
+
+def test_a_law_stretched_to_the_end_of_its_range_is_not_named():
+    """A pendulum draw of the adversarial generator with a Stribeck hump 24x its Coulomb level
+    beside a viscous friction: before, the bounded fit stopped a mass error at the end of its
+    physical range (scale 0.5, −50 %) and named it with a saturation to absorb the hump's
+    reversals; a fit on a range end is the law stretched past physics (effects.base.pinned), not
+    evidence for it. Now: Stribeck and viscous, and no named parameter on a range end."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+    from hiro.analyses.diagnosis.effects import BY_NAME
+    from hiro.analyses.diagnosis.effects.base import Candidate, pinned
+
+    seed = draw_seed(276565)
+    case = draw_adversarial(seed, duration=4.0)
+    print(f"seed {seed}: {case.setup} {[(h.effect, h.where) for h in case.hidden]}")
+    d = diagnose(case.log, keep_series=False)
+    mass = [c for c in d.causes if c.effect == "mass_error"]
+    assert not mass or 0.5 < mass[0].params["scale"] < 2.0, mass
+    if seed == 276565:  # the draw this test was written on (HIRO_TEST_SEED replays another)
+        assert score_adversarial(case, d)["exact"], (d.names(), case.hidden)
+    # the rule itself: a range end counts, a natural end (no friction, an ideal saturation) does not
+    c = Candidate("mass_error", "x", np.zeros(1, int), np.zeros((1, 1, 1)), 1, lb=np.array([-0.5]), ub=np.array([1.0]))
+    assert pinned(BY_NAME["mass_error"], c, np.array([-0.5])) and pinned(BY_NAME["mass_error"], c, np.array([1.0]))
+    assert not pinned(BY_NAME["mass_error"], c, np.array([-0.4999]))
+    f = Candidate("coulomb_friction", "x", np.zeros(1, int), np.zeros((1, 1, 1)), 1, lb=np.zeros(1), ub=np.full(1, np.inf))
+    assert not pinned(BY_NAME["coulomb_friction"], f, np.zeros(1))
+    s = Candidate("torque_saturation", "x", np.zeros(1, int), np.zeros((1, 1, 1)), 2, lb=np.array([0.25]), ub=np.array([1.0]))
+    assert not pinned(BY_NAME["torque_saturation"], s, np.array([1.0])) and pinned(BY_NAME["torque_saturation"], s, np.array([0.25]))

@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from hiro.analyses.diagnosis.effects import BY_NAME, LIBRARY, Candidate, Context
+from hiro.analyses.diagnosis.effects.base import pinned
 from hiro.analyses.diagnosis.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
 from hiro.errors import HiroInputError
 from hiro.logfile import Log, check_against_model, read_log
@@ -605,8 +606,8 @@ def _try_candidate(fitter: _Fitter, ctx: Context, cand: Candidate, chosen: list[
     params = etype.params(theta, cand.hyper, ctx, cand.where)
     if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
         return None
-    if not etype.plausible(params, ctx, cand.where):
-        return None
+    if not etype.plausible(params, ctx, cand.where) or pinned(etype, cand, theta):
+        return None  # (pinned: the law stretched to the end of its physical range, effects.base.pinned)
     ref = cur if rival is not None else base
     st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
     st["snr"] = _snr(contrib[:nf], sigma)
@@ -862,7 +863,7 @@ def _plausible_all(ctx, cands, thetas) -> bool:
         p = BY_NAME[c.effect].params(th, c.hyper, ctx, c.where)
         if not all(np.isfinite(v) for v in p.values() if isinstance(v, float)):
             return False
-        if not BY_NAME[c.effect].plausible(p, ctx, c.where):
+        if not BY_NAME[c.effect].plausible(p, ctx, c.where) or pinned(BY_NAME[c.effect], c, th):
             return False
     return True
 

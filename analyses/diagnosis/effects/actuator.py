@@ -54,6 +54,7 @@ def saturation_excess(u: np.ndarray, limit: float) -> np.ndarray:
 
 class _Actuator(EffectType):
     expensive = True
+    range_limits = (True, False)  # a loss of 1 is the ideal saturation, 0.25 the range end
     fractions: tuple = ()
     level_name = ""
 

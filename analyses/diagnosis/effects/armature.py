@@ -10,6 +10,7 @@ from hiro.analyses.diagnosis.effects.base import ARMATURE_MAX_RATIO, Candidate, 
 
 class Armature(EffectType):
     name, param_names, expensive = "armature", ("I_a",), True
+    range_limits = (False, True)
     DELTA = 1e-3  # relative step of the finite difference (of the joint's own inertia)
 
     def candidates(self, ctx):

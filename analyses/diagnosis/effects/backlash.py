@@ -15,6 +15,7 @@ CONTACT_STIFFNESS = 100.0
 
 class Backlash(_QSensor):
     name, param_names = "backlash", ("b",)
+    range_limits = (False, True)
 
     def g(self, tau):
         e = 0.05 * np.sqrt(np.mean(tau ** 2))

@@ -62,6 +62,33 @@ MAX_DELAY = 0.05
 SENSOR_GAIN = (0.5, 2.0)
 
 
+#: Relative distance to a bound (of the range's width, or of the bound) under which θ is on it.
+PINNED_TOL = 1e-6
+
+
+def pinned(effect: "EffectType", cand: "Candidate", theta: np.ndarray) -> bool:
+    """Does the bounded fit ``theta`` (k,) of ``cand`` sit on an end of its physical range?
+
+    The bounded least squares (:meth:`EffectType.bounds`) stops a parameter at its range end when
+    the unconstrained optimum lies beyond it: the law then explains the residual only by being
+    stretched past physics (a mass error of −50 % fitting a friction hump on a pendulum), which is
+    evidence against the law, not for it. Only the ends :attr:`EffectType.range_limits` declares
+    count; a natural end (no friction, an ideal saturation) does not."""
+    if cand.lb is None or cand.ub is None:
+        return False
+    th = np.asarray(theta, float)
+    lb, ub = np.asarray(cand.lb, float), np.asarray(cand.ub, float)
+    width = np.where(np.isfinite(lb) & np.isfinite(ub), ub - lb, np.nan)
+    for end, use in ((lb, effect.range_limits[0]), (ub, effect.range_limits[1])):
+        if not use:
+            continue
+        fin = np.isfinite(end)
+        tol = PINNED_TOL * np.where(np.isfinite(width), width, np.abs(end))
+        if np.any(fin & (np.abs(th - np.where(fin, end, 0.0)) <= np.where(fin, tol, -1.0))):
+            return True
+    return False
+
+
 def smooth_sign(v, eps: float = EPS_V):
     """``tanh(v/ε)``, the regularised sign of a velocity (same shape as ``v``)."""
     return np.tanh(np.asarray(v) / eps)
@@ -165,6 +192,11 @@ class EffectType(abc.ABC):
     name = ""
     scope = "joint"
     expensive = False  # needs extra inverse-dynamics passes: only built for screened places
+    #: Which ends of :meth:`bounds` are the ends of a documented physical *range* (lower, upper)
+    #: rather than a natural value of the law (a zero friction, a loss of 1 = an ideal
+    #: saturation, a total damping of 0): a fit that lands on a range end is refused
+    #: (:func:`pinned`).
+    range_limits = (False, False)
 
     @abc.abstractmethod
     def candidates(self, ctx: Context) -> list[Candidate]:  # pragma: no cover - interface

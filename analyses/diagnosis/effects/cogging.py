@@ -49,6 +49,7 @@ def cogging(q: np.ndarray, p: dict) -> np.ndarray:
 
 class Cogging(EffectType):
     name, param_names, expensive = "cogging_torque", ("a_1", "b_1", "a_2", "b_2"), True
+    range_limits = (True, True)
 
     def candidates(self, ctx):
         d = ctx.rows

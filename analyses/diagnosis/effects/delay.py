@@ -21,6 +21,7 @@ ALL = "all"
 
 class TimeDelay(EffectType):
     name, param_names = "time_delay", ("d",)
+    range_limits = (True, True)
 
     def candidates(self, ctx):
         d = ctx.rows

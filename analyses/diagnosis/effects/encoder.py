@@ -10,6 +10,7 @@ from hiro.analyses.diagnosis.effects.base import MAX_Q_ERROR, _QSensor, _onecol
 
 class EncoderOffset(_QSensor):
     name, param_names = "encoder_offset", ("delta",)
+    range_limits = (True, True)
 
     def g(self, tau):
         return np.ones(len(tau))

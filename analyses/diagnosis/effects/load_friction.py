@@ -10,6 +10,7 @@ from hiro.analyses.diagnosis.effects.base import EffectType, LOAD_MU_MAX, _local
 
 class LoadFriction(EffectType):
     name, param_names = "load_dependent_friction", ("mu",)
+    range_limits = (False, True)
 
     """``μ |τ_load| s(q̇)`` with ``τ_load`` the *model's* inverse-dynamics torque of the joint
     (never the measured torque: that is the signal the residual is made of, and a friction

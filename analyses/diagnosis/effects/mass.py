@@ -10,6 +10,7 @@ from hiro.analyses.diagnosis.effects.base import Candidate, EffectType, MASS_SCA
 
 class MassError(EffectType):
     name, param_names, scope, expensive = "mass_error", ("scale",), "link", True
+    range_limits = (True, True)
 
     def candidates(self, ctx):
         sk = ctx.replay.skel

@@ -10,6 +10,7 @@ from hiro.analyses.diagnosis.effects.base import Candidate, EffectType, SENSOR_G
 
 class SensorScale(EffectType):
     name, param_names, scope, expensive = "sensor_scale", ("scale",), "sensor", True
+    range_limits = (True, True)
 
     def candidates(self, ctx):
         out = []

@@ -20,6 +20,7 @@ TORQUE_GAIN = (0.8, 1.25)
 
 class TorqueGain(EffectType):
     name, param_names, expensive = "torque_sensor_gain", ("gain",), True
+    range_limits = (True, True)
 
     def candidates(self, ctx):
         return [_local(ctx, self.name, j, [ctx.tau_id[:, j]]) for j in sorted(ctx.screen_cols)
