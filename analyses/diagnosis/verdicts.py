@@ -223,18 +223,6 @@ def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
     return 1.0 - float(np.sum((rh - pred(th)) ** 2)) / den, 3
 
 
-def r2_chance(nb: int, n_eff: float, ratio: float) -> float:
-    """The held-out R² that the noise alone can give a piecewise-constant function of ``nb`` bins:
-    :data:`R2_CHANCE` x its spread ``√(2 nb)/n_eff`` (out of sample, a fit to noise gives R² < 0
-    with that spread, ``n_eff`` the held-out part's effective sample size), in units of the
-    noise's share of the residual's variance, ``1/ratio²`` (``ratio`` = held-out RMS / noise scale,
-    at least 1): R² is a fraction of the residual's variance, and of a residual ``ratio`` x the
-    noise only ``1/ratio²`` is noise that chance can arrange. (Without that share, a coloured noise
-    of 10 effective samples in the held-out part, τ_c ≈ 0.1 s over 2 s, made the chance level
-    ≈ 1.9 for 12 bins: no structure, however large, could pass.)"""
-    return R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0) / max(ratio, 1.0) ** 2
-
-
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
                 n_eff_held: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
@@ -254,9 +242,10 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
         best = max(st, key=lambda k: st[k][0])
         r2, nb = st[best]
-        # structured: the held-out R² is well above chance (r2_chance), and either the residual is
+        # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
+        # structured: the held-out R² is well above chance, and either the residual is
         # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
-        structured = (r2 >= max(UNEXPLAINED_R2, r2_chance(nb, n_eff, ratio))
+        structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
                       and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
         if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
