@@ -12,6 +12,8 @@ a Stribeck friction without hump (nested laws: the parsimony rules compare like 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from hiro.analyses.diagnosis.effects.base import EffectType, STRIBECK_VS, _col_term, _local, smooth_sign
@@ -21,6 +23,14 @@ from hiro.analyses.diagnosis.filtered import sign_seen, through_filter
 def hump_shape(dq: np.ndarray, vs: float) -> np.ndarray:
     """``e^{−(q̇/v_s)²} s(q̇)`` (same shape as ``dq`` [rad/s]), the unit Stribeck hump."""
     return np.exp(-(dq / vs) ** 2) * smooth_sign(dq)
+
+
+@lru_cache(maxsize=1)
+def min_coulomb_ratio() -> float:
+    """The smallest ``f_c / f_s`` of a plausible Stribeck fit (``params/diagnosis.toml``, assumed)."""
+    from hiro.params import load_params, params_dir, value
+
+    return float(value(load_params(params_dir() / "diagnosis.toml"), "stribeck.min_coulomb_ratio"))
 
 
 class Stribeck(EffectType):
@@ -41,7 +51,10 @@ class Stribeck(EffectType):
         return {"f_c": float(theta[0]), "f_s": float(theta[0] + theta[1]), "v_s": hyper["v_s"]}
 
     def plausible(self, p, ctx, where):
-        return p["f_c"] >= 0 and p["f_s"] > p["f_c"]
+        # a friction: the sliding level is a fraction of the static one (params/diagnosis.toml); a
+        # hump without Coulomb part (f_c at its bound 0) is a torque at low speed only, what a local
+        # structure in q where the joint dwells (a detent that holds it) also gives
+        return p["f_c"] >= min_coulomb_ratio() * p["f_s"] and p["f_s"] > p["f_c"]
 
     def bounds(self, ctx, cand):
         return np.zeros(2), np.full(2, np.inf)  # f_c >= 0, static hump f_s - f_c >= 0
