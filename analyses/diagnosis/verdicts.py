@@ -276,8 +276,11 @@ def shifted_chance(rows, r: np.ndarray, nf: int, j: int, gap: float | None) -> d
     relation to the state; chance = median + :data:`SHIFT_DEVIATIONS` x 1.4826 MAD of the shifted
     R² (a surrogate-data test, Theiler et al. 1992). The analytic spread ``√(2 bins)/n_eff`` it
     replaces put chance above 1 whenever the held-out part had 10-20 effective samples (torque noise
-    low-passed over 0.05-0.2 s, a 4 s log): no structure could pass. A disturbance periodic in time
-    stays periodic when shifted: ``t (periodic)`` keeps :data:`R2_CHANCE` x ``√(2 x 3)/n_eff``."""
+    low-passed over 0.05-0.2 s, a 4 s log): no structure could pass (it stays the other estimate,
+    exact for a noise of the stated n_eff). A disturbance periodic in time
+    stays periodic when shifted: ``t (periodic)`` keeps :data:`R2_CHANCE` x ``√(2 x 3)/n_eff``.
+    The verdict takes the smaller of the two estimates for each variable (a shift by the period of
+    a periodic motion keeps a law of q a law of q, and that estimate is then too high)."""
     order = np.argsort(rows.t, kind="stable")
     n = len(order)
     shifted = []
@@ -333,8 +336,11 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
         gap = _correlation_gap(rows.t[nf:], n_eff)
         st = structure_r2(rows, r_ext, nf, j, gap=gap)
+        # two estimates of chance, each too high where it fails (the analytic one when n_eff is
+        # small, the shifted one when the motion is periodic: a shift by its period keeps a law of
+        # q a law of q): the smaller one
         chance = shifted_chance(rows, r_ext, nf, j, gap)
-        chance["t (periodic)"] = R2_CHANCE * math.sqrt(2 * st["t (periodic)"][1]) / max(n_eff, 1.0)
+        chance = {k: min(chance.get(k, np.inf), R2_CHANCE * math.sqrt(2 * v[1]) / max(n_eff, 1.0)) for k, v in st.items()}
         # structured: the held-out R² is well above chance (shifted_chance), and either the residual is
         # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
         above = [k for k in st if st[k][0] >= max(UNEXPLAINED_R2, chance[k])]
