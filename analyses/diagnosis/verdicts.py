@@ -104,11 +104,9 @@ def _bins(x: np.ndarray, n: int, uniform: bool = False) -> np.ndarray:
     return edges
 
 
-def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False, gap=None) -> tuple[float, int]:
+def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False) -> tuple[float, int]:
     """Held-out R² of a piecewise-constant prediction of ``r`` from ``x`` (bin means on the fit
-    rows); ``by`` (fit, held) splits the bins further (direction of motion). ``gap``:
-    ``(t_fit, t_held, g)``, each held-out run's bin means are learned on the fit rows more than
-    ``g`` [s] away from it in time (:func:`_gapped_means`). Returns (R², bins)."""
+    rows); ``by`` (fit, held) splits the bins further (direction of motion). Returns (R², bins)."""
     if np.std(xf) == 0:
         return 0.0, 1
     edges = _bins(xf, n_bins, uniform)
@@ -123,16 +121,12 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False, ga
         nb *= 2
     sums = np.bincount(bf, rf, nb)
     cnt = np.bincount(bf, None, nb)
-    if gap is None:
-        mean = np.where(cnt >= 5, sums / np.maximum(cnt, 1), 0.0)
-        pred_all, cnt_h = mean[bh], cnt[bh]
-    else:
-        pred_all, cnt_h = _gapped_means(bf, rf, bh, nb, *gap)
+    mean = np.where(cnt >= 5, sums / np.maximum(cnt, 1), 0.0)
     # only held-out rows inside the range the fit rows cover, in a bin they populate
-    inside = (xh >= xf.min()) & (xh <= xf.max()) & (cnt_h >= 5)
+    inside = (xh >= xf.min()) & (xh <= xf.max()) & (cnt[bh] >= 5)
     if inside.sum() < max(20, 0.2 * len(xh)):
         return 0.0, nb
-    pred = pred_all[inside]
+    pred = mean[bh][inside]
     y = rh[inside]
     den = float(np.sum(y * y))
     if den <= 0:
@@ -140,50 +134,18 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False, ga
     return 1.0 - float(np.sum((y - pred) ** 2)) / den, nb
 
 
-#: The bins of the structure test are learned on the fit rows more than this many correlation
-#: times of the noise (``n/n_eff`` samples of the held-out part) away from the held-out run they
-#: predict (h-block cross-validation, Burman, Chow & Nolan 1994): a slowly coloured noise is shared
-#: by the ends of adjacent blocks and, learned there, "predicts" the held-out residual.
-GAP_CORRELATIONS = 3.0
-
-
-def _gapped_means(bf, rf, bh, nb: int, tf, th, g: float):
-    """Bin means for the held-out rows ``bh`` (bins) at times ``th`` [s], each contiguous held-out
-    run's learned on the fit rows (bins ``bf``, values ``rf``, times ``tf``) farther than ``g`` [s]
-    from the run. Returns (prediction, count of fit rows used) per held-out row."""
-    sums, cnt = np.bincount(bf, rf, nb), np.bincount(bf, None, nb).astype(float)
-    pred, used = np.zeros(len(bh)), np.zeros(len(bh))
-    if len(th) == 0:
-        return pred, used
-    order = np.argsort(th)
-    dt = float(np.median(np.diff(th[order]))) if len(th) > 1 else 0.0
-    cuts = np.flatnonzero(np.diff(th[order]) > 1.5 * dt) + 1
-    for run in np.split(order, cuts):
-        near = (tf > th[run].min() - g) & (tf < th[run].max() + g)
-        c = cnt - np.bincount(bf[near], None, nb)
-        m = np.where(c >= 5, (sums - np.bincount(bf[near], rf[near], nb)) / np.maximum(c, 1), 0.0)
-        pred[run], used[run] = m[bh[run]], c[bh[run]]
-    return pred, used
-
-
-def structure_r2(rows, r: np.ndarray, nf: int, j: int, gap: float | None = None, periodic: bool = True) -> dict:
-    """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction
-    (and, ``periodic``, a sinusoid in time); ``gap`` [s]: the bins of each held-out run learned on
-    fit rows farther than that (:func:`_gapped_means`). ``tau`` is the model's torque
-    ``τ_meas − r`` (the measured torque holds the residual's own noise: binned against it, a
-    residual that is all noise predicts itself)."""
+def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
+    """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction."""
     d = rows
     rf, rh = r[:nf, j], r[nf:, j]
-    g = None if not gap else (d.t[:nf], d.t[nf:], float(gap))
     out = {}
-    for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j] - r[:, j])):
-        out[name] = _binned_r2(x[:nf], rf, x[nf:], rh, gap=g)
+    for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j])):
+        out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
     if nf >= 10 * N_FINE_BINS:
-        out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True, gap=g)
+        out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True)
     s = (d.dq[:, j] > 0).astype(int)
-    out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]), gap=g)
-    if periodic:
-        out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
+    out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
+    out["t (periodic)"] = periodic_in_time_r2(d.t[:nf], rf, d.t[nf:], rh)
     return out
 
 
@@ -261,63 +223,6 @@ def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
     return 1.0 - float(np.sum((rh - pred(th)) ** 2)) / den, 3
 
 
-#: Circular shifts of the residual in time for the chance level of the structure test
-#: (:func:`shifted_chance`).
-N_SHIFTS = 12
-#: The chance level: the shifted residuals' median held-out R² plus this many robust deviations.
-SHIFT_DEVIATIONS = 3.0
-
-
-def shifted_chance(rows, r: np.ndarray, nf: int, j: int, gap: float | None) -> dict:
-    """The held-out R² that the residual column ``j`` reaches by chance against each state variable
-    of :func:`structure_r2`: the same test on the residual **shifted in time** (circularly, by
-    ``(i + ½)/N`` of the rows in time order, :data:`N_SHIFTS` shifts), which keeps its size and its
-    autocorrelation (a coloured noise, the split's blocks sharing it at their ends) and loses its
-    relation to the state; chance = median + :data:`SHIFT_DEVIATIONS` x 1.4826 MAD of the shifted
-    R² (a surrogate-data test, Theiler et al. 1992). The analytic spread ``√(2 bins)/n_eff`` it
-    replaces put chance above 1 whenever the held-out part had 10-20 effective samples (torque noise
-    low-passed over 0.05-0.2 s, a 4 s log): no structure could pass (it stays the other estimate,
-    exact for a noise of the stated n_eff). A disturbance periodic in time
-    stays periodic when shifted: ``t (periodic)`` keeps :data:`R2_CHANCE` x ``√(2 x 3)/n_eff``.
-    The verdict takes the smaller of the two estimates for each variable (a shift by the period of
-    a periodic motion keeps a law of q a law of q, and that estimate is then too high)."""
-    order = np.argsort(rows.t, kind="stable")
-    n = len(order)
-    shifted = []
-    rs = r.copy()
-    tau_model = rows.tau[:, j] - r[:, j]
-    for i in range(N_SHIFTS):
-        col = np.empty(n)
-        col[order] = np.roll(r[order, j], int(n * (i + 0.5) / N_SHIFTS))
-        rs[:, j] = col
-        # structure_r2 bins against τ_meas − r: the view's τ keeps the model torque unshifted
-        shifted.append(structure_r2(_TauView(rows, tau_model + col, j), rs, nf, j, gap, periodic=False))
-    out = {}
-    for k in shifted[0]:
-        v = np.array([x[k][0] for x in shifted])
-        med = float(np.median(v))
-        out[k] = med + SHIFT_DEVIATIONS * 1.4826 * float(np.median(np.abs(v - med)))
-    return out
-
-
-class _TauView:
-    """``rows`` with the torque column ``j`` replaced (the shifted test's model torque)."""
-
-    def __init__(self, rows, tau_j, j):
-        self.q, self.dq, self.ddq, self.t = rows.q, rows.dq, rows.ddq, rows.t
-        self.tau = rows.tau.copy()
-        self.tau[:, j] = tau_j
-
-
-def _correlation_gap(th: np.ndarray, n_eff: float) -> float:
-    """:data:`GAP_CORRELATIONS` x the noise's correlation time [s], ``n/n_eff`` samples of the
-    held-out part at its median sampling step (0 for a white noise, ``n_eff`` = n)."""
-    if len(th) < 2 or n_eff >= len(th):
-        return 0.0
-    dt = float(np.median(np.diff(np.sort(th))))
-    return GAP_CORRELATIONS * dt * len(th) / max(n_eff, 1.0)
-
-
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
                 n_eff_held: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
@@ -333,20 +238,14 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         ratio_fit = float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j])
         if ratio < STRUCTURED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
             continue
+        st = structure_r2(rows, r_ext, nf, j)
         n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
-        gap = _correlation_gap(rows.t[nf:], n_eff)
-        st = structure_r2(rows, r_ext, nf, j, gap=gap)
-        # two estimates of chance, each too high where it fails (the analytic one when n_eff is
-        # small, the shifted one when the motion is periodic: a shift by its period keeps a law of
-        # q a law of q): the smaller one
-        chance = shifted_chance(rows, r_ext, nf, j, gap)
-        chance = {k: min(chance.get(k, np.inf), R2_CHANCE * math.sqrt(2 * v[1]) / max(n_eff, 1.0)) for k, v in st.items()}
-        # structured: the held-out R² is well above chance (shifted_chance), and either the residual is
-        # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
-        above = [k for k in st if st[k][0] >= max(UNEXPLAINED_R2, chance[k])]
-        best = max(above or st, key=lambda k: st[k][0])
+        best = max(st, key=lambda k: st[k][0])
         r2, nb = st[best]
-        structured = (bool(above)
+        # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
+        # structured: the held-out R² is well above chance, and either the residual is
+        # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
+        structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
                       and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
         if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
