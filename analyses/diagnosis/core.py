@@ -356,12 +356,32 @@ def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: b
         for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
                       (rows.ddq[:, j], None), (rows.tau[:, j], None)):
             cols.append(_bin_indicators(v, by))
+        cols.append(_saturation_columns(rows.tau[:, j]))
         X = np.concatenate(cols, axis=1)
         sine = best_sinusoid(rows.t, _project_out(X, r[:, j])) if periodic else None
         if sine is not None:
             X = np.column_stack([X, sine(rows.t)])
         out[j] = crossvalidated_level(X, r[:, j], LEVEL_FOLDS)
     return out
+
+
+def _saturation_columns(u: np.ndarray) -> np.ndarray:
+    """The ``torque_saturation`` regressors of the logged command ``u`` (n,) at the levels of its grid
+    (:data:`hiro.analyses.diagnosis.effects.actuator.SAT_FRACTIONS`), (n, levels): a saturation is
+    built only for the screened joints, after the noise; left out of the level's design, a
+    saturated actuator (a controller wound up beyond the level on most rows) raised its joint's
+    noise level and hid itself (276609, 276614)."""
+    from hiro.analyses.diagnosis.effects.actuator import SAT_FRACTIONS, TorqueSaturation
+
+    if not np.any(u != 0):
+        return np.zeros((len(u), 0))
+    sat = TorqueSaturation()
+    out = []
+    for frac in SAT_FRACTIONS:
+        lev = sat.level(u, float(frac))
+        if lev > 0:
+            out.append(sat.phi(u, lev))
+    return np.column_stack(out) if out else np.zeros((len(u), 0))
 
 
 def _bin_indicators(v: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
