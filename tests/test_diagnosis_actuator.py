@@ -94,3 +94,32 @@ def test_a_dead_band_that_is_an_offset_on_its_trajectory_is_not_drawn():
         log = SimpleNamespace(q={"servo": np.sin(t)}, dq={"servo": np.cos(t)}, tau={"servo": tau}, t=t)
         h = _size_extra(np.random.default_rng(0), "pendulum", log, "actuator_dead_band", "servo")
         assert (h is not None) == drawn, (drawn, h)
+
+
+def test_a_saturated_command_does_not_raise_the_noise_level():
+    """The cross-validated noise level (core.heldout_noise_level) of a residual that is white noise
+    plus a hard saturation of the logged command (a controller wound up beyond the level on most
+    rows): the level is the noise's (within 15 %), because the saturation's regressors are in its
+    design. Left out (before), the level took the saturation's excess as noise (6.7x here), and the
+    saturation was then too small to be named (draw 276609, checked below)."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+    from hiro.analyses.diagnosis.core import heldout_noise_level
+    from hiro.analyses.diagnosis.effects.actuator import saturation_excess
+
+    rng = np.random.default_rng(draw_seed(5151))
+    n = 4000
+    t = np.arange(n) * 1e-3
+    q = 0.4 * np.sin(2 * np.pi * 0.7 * t)
+    u = 0.3 * np.sin(2 * np.pi * 0.7 * t + 0.4) * (1 + t / 4) + 0.02 * rng.standard_normal(n)
+    sigma = 0.004
+    r = -saturation_excess(u, 0.12) + sigma * rng.standard_normal(n)
+    rows = SimpleNamespace(t=t, q=q[:, None], dq=np.gradient(q, t)[:, None], ddq=np.gradient(np.gradient(q, t), t)[:, None],
+                           tau=u[:, None])
+    level = heldout_noise_level([], r[:, None], rows, periodic=False)[0]
+    assert level == pytest.approx(sigma, rel=0.15), level
+    case = draw_adversarial(draw_seed(276609), duration=4.0)
+    d = diagnose(case.log, keep_series=False)
+    if case.setup == "pendulum" and [h.effect for h in case.hidden] == ["torque_saturation"]:
+        assert score_adversarial(case, d)["exact"], (d.names(), d.unexplained)
