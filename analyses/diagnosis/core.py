@@ -371,16 +371,10 @@ def _saturation_columns(u: np.ndarray) -> np.ndarray:
     built only for the screened joints, after the noise; left out of the level's design, a
     saturated actuator (a controller wound up beyond the level on most rows) raised its joint's
     noise level and hid itself (276609, 276614)."""
-    from hiro.analyses.diagnosis.effects.actuator import SAT_FRACTIONS, TorqueSaturation
+    from hiro.analyses.diagnosis.effects.actuator import TorqueSaturation
 
-    if not np.any(u != 0):
-        return np.zeros((len(u), 0))
     sat = TorqueSaturation()
-    out = []
-    for frac in SAT_FRACTIONS:
-        lev = sat.level(u, float(frac))
-        if lev > 0:
-            out.append(sat.phi(u, lev))
+    out = [sat.phi(u, lev) for lev in sat.grid_levels(u)]
     return np.column_stack(out) if out else np.zeros((len(u), 0))
 
 
@@ -573,15 +567,13 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     ``[1, s(q̇), sign(q̇), q̇, q, τ_ID]`` (offset, smooth and sharp Coulomb, viscous, spring, a
     gain of the model's torque) alone and with the candidate's column; the column must lower the
     held-out RMS by :data:`PERIODIC_SUPPORT` (5 %)."""
-    from hiro.analyses.diagnosis.effects import smooth_sign
+    from hiro.analyses.diagnosis.effects.actuator import level_basis
 
     j = int(cand.cols[0])
     if not delivered_torque_shown(cand, rows, tau_id):
         return False
     y = r[:, j]
-    dq = rows.dq[:, j]
-    B = np.column_stack([np.ones(len(y)), smooth_sign(dq), np.sign(dq), dq, rows.q[:, j] - rows.q[:nf, j].mean(),
-                         tau_id[:, j]])
+    B = np.column_stack([level_basis(rows, j, nf, len(y)), tau_id[:, j]])
     res = []
     for A in (B, np.column_stack([B, cand.phi[:, 0, :]])):
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
@@ -685,11 +677,9 @@ def _try_candidate(fitter: _Fitter, ctx: Context, cand: Candidate, chosen: list[
         theta = fitter.solve([cand], base)[0]
         contrib = fitter.contribution(cand, theta, n_dof)
         new = base - contrib
+    if not _plausible_all(ctx, [cand], [theta]):
+        return None  # not finite, not plausible, or on a range end (effects.base.pinned)
     params = etype.params(theta, cand.hyper, ctx, cand.where)
-    if not all(np.isfinite(v) for v in params.values() if isinstance(v, float)):
-        return None
-    if not etype.plausible(params, ctx, cand.where) or pinned(etype, cand, theta):
-        return None  # (pinned: the law stretched to the end of its physical range, effects.base.pinned)
     ref = cur if rival is not None else base
     st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
     st["snr"] = _snr(contrib[:nf], sigma)
@@ -941,6 +931,9 @@ def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
 
 
 def _plausible_all(ctx, cands, thetas) -> bool:
+    """Are the fits ``thetas`` of ``cands`` physical: finite parameters, each effect's
+    :meth:`~hiro.analyses.diagnosis.effects.base.EffectType.plausible`, and none on a range end
+    (:func:`hiro.analyses.diagnosis.effects.base.pinned`)?"""
     for c, th in zip(cands, thetas):
         p = BY_NAME[c.effect].params(th, c.hyper, ctx, c.where)
         if not all(np.isfinite(v) for v in p.values() if isinstance(v, float)):
@@ -1324,7 +1317,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     (:func:`tolerance.tolerance_scale`). A cause that only nibbles at a residual it leaves
     unexplained is moved into that residual (not on a passive log, where causes are chosen on the
     forward simulation). Returns ``(causes, extended, r_ext, unexpl)``; ``r_ext`` (n, n_dof) [N·m]."""
-    from hiro.analyses.diagnosis.verdicts import partial_causes, unexplained
+    from hiro.analyses.diagnosis.verdicts import partial_causes
 
     n_dof = len(nominal.joints)
     extended = _extended(setup, nominal.sensors, causes, rows)
@@ -1332,16 +1325,14 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     r_ext = extended.residual(rows)
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
     ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
-    unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
-    unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
+    unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
     sigma_tol = np.zeros(n_dof)
     if unexpl:  # the model's stated uncertainty on those joints, added to the noise scale
         from hiro.analyses.diagnosis.tolerance import tolerance_scale
 
         sigma_tol = tolerance_scale(extended, rows, [nominal.joints.index(u["where"]) for u in unexpl])
         sigma_u = np.sqrt(sigma_u ** 2 + sigma_tol ** 2)
-        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
-        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
+        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
         for u in unexpl:
             u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -1351,8 +1342,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         causes = [c for c in causes if c not in drop]
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = extended.residual(rows)
-        unexpl = unexplained(rows, r_ext, nf, sigma_u, nominal.joints, ne_u)
-        unexpl += _command_steps(data, rows, r_ext, nf, sigma_u, nominal.joints, unexpl, ne, ne_u)
+        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]
@@ -1366,6 +1356,17 @@ def _still_named(ambiguous: list[dict], causes: list[Cause]) -> list[dict]:
     ``unexplained`` residual takes its ambiguity with it)."""
     named = {(c.effect, c.where) for c in causes}
     return [a for a in ambiguous if all((k["effect"], k["where"]) in named for k in a["kept"])]
+
+
+def _unexplained_entries(data: Data, rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
+                         ne, ne_held) -> list[dict]:
+    """The ``unexplained`` entries of the residual ``r_ext`` after the named causes: those of
+    :func:`hiro.analyses.diagnosis.verdicts.unexplained` (``ne_held`` its effective held-out sizes)
+    and, on the other joints, a step where the command changes sign (:func:`_command_steps`)."""
+    from hiro.analyses.diagnosis.verdicts import unexplained
+
+    unexpl = unexplained(rows, r_ext, nf, sigma, joints, ne_held)
+    return unexpl + _command_steps(data, rows, r_ext, nf, sigma, joints, unexpl, ne, ne_held)
 
 
 def _command_steps(data: Data, rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
@@ -1490,7 +1491,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     data = prepare(log, nominal.joints, max_rows=max_rows, split_at=split_at)
     rows_idx, rows, nf, base, jac, tau_id, r = _nominal_residual(nominal, data, progress_on)
     effort = np.array([nominal.skel.getDof(i).getForceUpperLimit() for i in range(len(nominal.joints))])
-    sigma_white = noise_scale(r[:nf], tau_id[:nf], effort)
+    floor = noise_floor(r[:nf], tau_id[:nf], effort)
+    sigma_white = np.maximum(*floor)  # noise_scale, from its two parts (kept for the colour correction)
     ctx = Context(nominal, rows, tau_id, set(), set(), base, jac)
     ctx.nf = nf  # the fit rows, for the hyper-parameters an effect fits (a saturation level)
     # ---- noise that is not white: its lag-1 correlation and effective sample size, from what neither
@@ -1499,7 +1501,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     twins: list[tuple[Candidate, Candidate]] = []  # (kept, dropped): the same regressor up to scale
     cheap = _add_candidates(ctx, False, [], twins)
     sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
-                                  floor=noise_floor(r[:nf], tau_id[:nf], effort), level=not data.passive)
+                                  floor=floor, level=not data.passive)
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen

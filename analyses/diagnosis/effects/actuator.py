@@ -71,22 +71,29 @@ class _Actuator(EffectType):
             u = d.tau[:, j]
             if not np.any(u != 0):
                 continue
-            seen = set()
-            levels = []
-            for frac in self.fractions:
-                lev = self.level(u, float(frac))
-                if not lev > 0 or round(lev, 12) in seen:
-                    continue
-                seen.add(round(lev, 12))
-                ph = self.phi(u, lev)
-                if not np.any(ph != 0):
-                    continue
-                levels.append(float(lev))
-                out.append(_local(ctx, self.name, j, [ph], 2, {self.level_name: float(lev)}))
+            levels = self.grid_levels(u)
+            for lev in levels:
+                out.append(_local(ctx, self.name, j, [self.phi(u, lev)], 2, {self.level_name: lev}))
             fine = self.refined_level(ctx, j, levels)
-            if fine is not None and round(fine, 12) not in seen:
+            if fine is not None and round(fine, 12) not in {round(x, 12) for x in levels}:
                 out.append(_local(ctx, self.name, j, [self.phi(u, fine)], 2, {self.level_name: fine}))
         return out
+
+    def grid_levels(self, u: np.ndarray) -> list[float]:
+        """The distinct positive levels [N·m] of :attr:`fractions` on the command ``u`` (n,) whose
+        column :meth:`phi` is not zero (none when ``u`` is 0)."""
+        levels: list[float] = []
+        if not np.any(u != 0):
+            return levels
+        seen = set()
+        for frac in self.fractions:
+            lev = float(self.level(u, float(frac)))
+            if not lev > 0 or round(lev, 12) in seen:
+                continue
+            seen.add(round(lev, 12))
+            if np.any(self.phi(u, lev) != 0):
+                levels.append(lev)
+        return levels
 
     def refined_level(self, ctx, j: int, levels: list[float]) -> float | None:
         """The level ``L`` [N·m] fitted on the **fit rows** only (``ctx.nf``; None when the context
@@ -129,14 +136,16 @@ class _Actuator(EffectType):
         return np.array([LOSS_RANGE[0]]), np.array([LOSS_RANGE[1]])
 
 
-def level_basis(d, j: int, n: int) -> np.ndarray:
-    """The simpler laws a saturation column is fitted beside when its level is refined, on the
-    first ``n`` rows of ``d`` (n, 5): offset, smooth and sharp Coulomb, viscous, spring (those of
-    :func:`hiro.analyses.diagnosis.core.actuator_supported` but the gain of the model's torque)."""
+def level_basis(d, j: int, nf: int, n: int | None = None) -> np.ndarray:
+    """The simpler laws a saturation column is fitted beside, on the first ``n`` rows of ``d``
+    (default ``nf``) (n, 5): offset, smooth and sharp Coulomb, viscous, spring about the mean ``q``
+    of the ``nf`` fit rows (the basis of :func:`hiro.analyses.diagnosis.core.actuator_supported`,
+    which adds a gain of the model's torque, and of :meth:`_Actuator.refined_level`)."""
     from hiro.analyses.diagnosis.effects.base import smooth_sign
 
+    n = nf if n is None else n
     dq = d.dq[:n, j]
-    return np.column_stack([np.ones(n), smooth_sign(dq), np.sign(dq), dq, d.q[:n, j] - d.q[:n, j].mean()])
+    return np.column_stack([np.ones(n), smooth_sign(dq), np.sign(dq), dq, d.q[:n, j] - d.q[:nf, j].mean()])
 
 
 class TorqueSaturation(_Actuator):
