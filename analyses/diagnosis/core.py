@@ -53,6 +53,7 @@ import numpy as np
 from hiro.analyses.diagnosis.effects import BY_NAME, LIBRARY, Candidate, Context
 from hiro.analyses.diagnosis.effects.base import pinned
 from hiro.analyses.diagnosis.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
+from hiro.analyses.diagnosis.stick import held_rows, stick_notes
 from hiro.errors import HiroInputError
 from hiro.logfile import Log, check_against_model, read_log
 
@@ -1502,6 +1503,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     cheap = _add_candidates(ctx, False, [], twins)
     sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
                                   floor=floor, level=not data.passive)
+    # where a joint is held by static friction (stick): reported, and named in its unexplained entry
+    held_still = held_rows(data, rows_idx, r, getattr(noise_model, "sigma_fine", sigma))
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen
@@ -1516,6 +1519,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
                                                             progress_on)
     ambiguous = _still_named(ambiguous, causes)
+    stick_notes(unexpl, held_still)
     # ---- replays and gain
     f_nom = nominal.forward(data, "held")
     f_ext = extended.forward(data, "held")
@@ -1536,6 +1540,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
         info["baseline"] = _baseline(baseline, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs=(
             [str(lg.path) for lg in logs] + [str(lg.path) for lg in held_logs]))
     info.update(_data_info(logs, held_logs, data, nominal, left_out, rho1, ne))
+    if held_still:
+        info["held_still"] = held_still
     if len(info["logs"]) > 1 and len(f_nom[1]):
         gain["per_log"] = _per_log(f_nom, f_ext, starts or [0.0], info["logs"]) if data.passive else {}
     diag = Diagnosis(log_path, setup.name, list(nominal.joints), nom, causes,

@@ -230,6 +230,7 @@ class Data:
     n_analysable: int = 0  # moving rows in both parts before the even thinning to max_rows per part
     split: str = ""  # how the rows were split (halves in time, alternating blocks, the held-out log)
     split_warning: str | None = None  # what the split cannot separate, when it is unbalanced
+    dwell: np.ndarray | None = None  # (n, n_dof) bool: in a dwell of the raw encoder (:func:`_dwells`)
 
     def take(self, idx: np.ndarray) -> "Data":
         """A view of the rows ``idx`` (full series unchanged)."""
@@ -237,7 +238,8 @@ class Data:
         return Data(self.joints, g(self.t), g(self.q), g(self.dq), g(self.ddq), g(self.tau), g(self.dtau),
                     {s: g(v) for s, v in self.F.items()}, np.arange(0), np.arange(0), self.dt, self.passive,
                     self.full_t, self.full_q, self.full_dq, self.full_tau, self.full_F, self.t_split, self.masks,
-                    self.n_analysable, self.split, self.split_warning)
+                    self.n_analysable, self.split, self.split_warning,
+                    None if self.dwell is None else g(self.dwell))
 
 
 GAP_S = 1.0
@@ -386,8 +388,34 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     stride = lambda r: r[:: max(1, int(math.ceil(len(r) / max_rows)))]  # noqa: E731
     fit_rows, held_rows = stride(fit_rows), stride(held_rows)
     data = Data(list(joints), tt, q, dq, ddq, tau, dtau, Fi, fit_rows, held_rows, dt, passive,
-                tt, q_full, dq_full, tau, Fi, t_split, masks, n_analysable, split_note, warning)
+                tt, q_full, dq_full, tau, Fi, t_split, masks, n_analysable, split_note, warning,
+                None if passive else _dwells(dq_full, runs, dt))
     return data
+
+
+#: Shortest dwell of the raw encoder [s] that :func:`_dwells` marks (a joint held still).
+DWELL_S = 0.03
+
+
+def _dwells(dq: np.ndarray, runs: list[tuple[int, int]], dt: float) -> np.ndarray:
+    """(n, n_dof) bool over the analysable samples (``dq`` (n, n_dof) [rad/s], the filtered velocity;
+    runs of consecutive samples ``runs``): the samples of a *dwell*, a stretch of at least
+    :data:`DWELL_S` over which a joint is at rest (``|q̇| <`` :data:`V_STILL`), widened by half a
+    filter window on each side (the filter spreads the torque that holds the joint over that much).
+    A dwell is where a joint may be held by static friction: :mod:`hiro.analyses.diagnosis.stick`
+    decides from the residual whether it is."""
+    out = np.zeros(dq.shape, bool)
+    half = sg_window(dt) // 2
+    n_min = max(2, int(round(DWELL_S / dt)))
+    pos = 0
+    for a, b in runs:
+        still = np.abs(dq[pos:pos + b - a]) < V_STILL
+        for j in range(still.shape[1]):
+            for s0, s1 in _runs(still[:, j]):
+                if s1 - s0 >= n_min:
+                    out[pos + max(0, s0 - half):pos + min(b - a, s1 + half), j] = True
+        pos += b - a
+    return out
 
 
 #: On a passive log, evaluate the inverse dynamics at positions and velocities consistent with the
