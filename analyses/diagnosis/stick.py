@@ -7,7 +7,8 @@ regressor of the vocabulary predicts it without being built from ``r_j`` itself 
 diagnosis does not do). A high Coulomb friction on a lightly driven joint (a wrist joint of the
 adversarial generator, f_c = 0.14-0.18 N·m against a command of ~0.2 N·m RMS) holds the joint at
 every reversal for 60-110 ms while its controller winds up; the Coulomb law then explains the
-sliding rows and not the held ones, and the joint comes back ``unexplained``. The entry says so
+sliding rows and not the held ones, and the joint comes back ``unexplained`` (seeds 845122, 845171,
+845192: held on 50, 38 and 23 % of the rows). The entry says so
 (``held_still``), with the share of the rows held and the largest holding torque:
 
 * a *dwell* (:func:`hiro.analyses.diagnosis.replay._dwells`): the joint is at rest
@@ -19,9 +20,13 @@ sliding rows and not the held ones, and the joint comes back ``unexplained``. Th
   carries a holding torque that changes as the command winds up while the joint does not move:
   a constant offset does not count).
 
-Tried and not kept (see the README): leaving the held rows out of the fits. On seed 845171 the
-Coulomb friction is then named alone (f_c +6 %), but on 845122 and 845192 the neighbouring wrist
-joints come back ``unexplained`` (35 % of the rows gone, in one part more than the other)."""
+Tried and not kept: leaving the held rows out of the fits (of every joint: a row is one instant of
+the robot). With the first detector (one encoder count for 30 ms, RMS criterion) 845171 is named
+exactly (f_c 0.177 N·m, +6 %) but 845122 and 845192 are not (the wrist joints beside arm_j6 come
+back ``unexplained``); with this detector, which also finds the dwells where the encoder dithers by
+a count, 845171 and 845122 get the Coulomb friction plus a false torque offset on arm_j6 and
+arm_j4 ``unexplained``, and 276539 (exact before) is unchanged. 23-50 % of the rows gone leave the
+wrist's slow noise with too few independent samples."""
 
 from __future__ import annotations
 
