@@ -37,6 +37,36 @@ def test_a_saturation_whose_large_commands_come_late_is_named():
     assert not d.unexplained, (s, d.unexplained)
 
 
+def test_a_single_wind_up_is_split_between_the_parts():
+    """A mass error beside a saturation on a pendulum whose controller winds up once (draw 845101,
+    |u| beyond the level from 1.0 to 1.3 s only): alternating 0.5 s blocks at phase 0 put the whole
+    episode in the fit part (held-out part's largest |u| 0.27 N·m, fit part's 0.59), the held-out
+    test could not check the saturation, and the servo came back ``unexplained``. The blocks are
+    shifted until both parts reach the command's extremes (replay._block_phase): both causes named.
+    A log whose parts already reach them keeps phase 0 (the rule changes nothing else)."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+    from hiro.analyses.diagnosis.replay import EXTREMES_BALANCE, _extremes_ratio, prepare
+
+    seed = draw_seed(845101)
+    case = draw_adversarial(seed, duration=4.0)
+    print(f"seed {seed}: {case.setup} {[(h.effect, h.where, h.params) for h in case.hidden]}")
+    data = prepare(case.log, ["servo"]) if case.setup == "pendulum" else None
+    if seed == 845101:  # the draw this test was written on (HIRO_TEST_SEED replays another)
+        assert "shifted" in data.split, data.split
+        assert _extremes_ratio(data.tau, data.fit, data.held) >= EXTREMES_BALANCE
+        d = diagnose(case.log, keep_series=False)
+        assert score_adversarial(case, d)["exact"], (d.names(), d.unexplained)
+        sat = [c for c in d.causes if c.effect == "torque_saturation"][0]
+        assert sat.params["limit"] == pytest.approx(case.hidden[1].params["limit"], rel=0.15), sat.params
+    # a balanced command keeps phase 0: a steady excitation, both parts alike
+    t = np.arange(4000) * 1e-3
+    u = np.sin(2 * np.pi * 0.9 * t)[:, None]
+    f, h = np.flatnonzero(np.floor(t / 0.5) % 2 == 0), np.flatnonzero(np.floor(t / 0.5) % 2 == 1)
+    assert _extremes_ratio(u, f, h) > 0.95
+    u[1000:1300] *= 3  # one wind-up, in one block
+    assert _extremes_ratio(u, f, h) < 0.5
+
+
 def test_a_dead_band_is_unexplained_not_a_cause():
     """An actuator dead band ``sign(u) max(|u| − δ, 0)`` (outside the vocabulary): the pendulum's
     residual steps where the command changes sign; no cause is named (draw 276605 named a mass

@@ -71,6 +71,13 @@ WINDOW_S = 0.25
 MAX_FORWARD_S = 8.0
 V_STILL = 0.01
 BLOCK_S = 0.5
+#: Phases (fractions of :data:`BLOCK_S`) of the alternating blocks of an actively driven log tried
+#: by :func:`_block_phase`: a single wind-up of the controller (a saturation episode of 0.3 s)
+#: otherwise falls in one block, and the held-out part never reaches the level it is to test
+#: (adversarial draw 845101: the held-out part's largest |u| 0.27 N·m, the fit part's 0.59).
+BLOCK_PHASES = (0.0, 0.2, 0.4, 0.6, 0.8)
+#: Smallest ratio of the two parts' 99th percentiles of |τ| (:func:`_extremes_ratio`) kept at phase 0.
+EXTREMES_BALANCE = 0.75
 
 BUILTIN = {
     "hiro3": "HIRO III alone (hiro/data/hiro3.urdf)",
@@ -368,10 +375,13 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     if (passive or unbalanced) and split_at is None:
         # one passive log: alternate blocks of BLOCK_S for fit and held-out, so that both parts see
         # the large and the small swings (a free swing decays; halves in time would not)
-        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S).astype(int)
         span = (tt >= tt[rows[0]]) & (tt <= tt[rows[-1]])
+        phase = 0.0 if passive else _block_phase(tt, rows, span, tau, dq, q)
+        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S + phase).astype(int)
         masks = {"fit": span & (blk % 2 == 0), "held": span & (blk % 2 == 1)}
         fit_rows, held_rows = rows[masks["fit"][rows]], rows[masks["held"][rows]]
+        if phase:
+            split_note += f", shifted by {phase * BLOCK_S:g} s so that both parts reach the command's extremes"
         t_split = float("nan")
         if len(fit_rows) < 10 or len(held_rows) < 10:
             raise HiroInputError(f"{log.path}: too few analysable rows to fit and hold out ({len(rows)})")
@@ -503,6 +513,44 @@ def _balanced(dq: np.ndarray, q: np.ndarray, fit_rows: np.ndarray, held_rows: np
         if hi - lo < BALANCE_RANGE * max(np.ptp(qf), np.ptp(qh), 1e-12):
             return False
     return True
+
+
+def _extremes_ratio(tau: np.ndarray, fit_rows: np.ndarray, held_rows: np.ndarray) -> float:
+    """How evenly the two parts reach the commanded torque's extremes: the smallest, over the
+    actuated joints, of ``min(U_fit, U_held) / max(U_fit, U_held)``, ``U`` a part's 99th percentile
+    of ``|τ|`` (1 when nothing is actuated)."""
+    out = 1.0
+    for j in range(tau.shape[1]):
+        uf, uh = np.abs(tau[fit_rows, j]), np.abs(tau[held_rows, j])
+        if not (np.any(uf != 0) or np.any(uh != 0)):
+            continue
+        a, b = np.percentile(uf, 99), np.percentile(uh, 99)
+        out = min(out, min(a, b) / max(a, b, 1e-300))
+    return out
+
+
+def _block_phase(tt, rows, span, tau, dq, q) -> float:
+    """The phase (fraction of :data:`BLOCK_S`) of the alternating blocks of an actively driven log:
+    0 unless both parts reach the command's extremes less evenly than :data:`EXTREMES_BALANCE`
+    (:func:`_extremes_ratio`) at phase 0; then the phase of :data:`BLOCK_PHASES` with the most even
+    extremes among those whose parts stay balanced in motion and command range (:func:`_balanced`,
+    :func:`_command_balanced`), if it reaches :data:`EXTREMES_BALANCE`."""
+    def parts(phase):
+        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S + phase).astype(int)
+        return rows[(span & (blk % 2 == 0))[rows]], rows[(span & (blk % 2 == 1))[rows]]
+
+    f0, h0 = parts(0.0)
+    if len(f0) < 10 or len(h0) < 10 or _extremes_ratio(tau, f0, h0) >= EXTREMES_BALANCE:
+        return 0.0
+    best, best_e = 0.0, EXTREMES_BALANCE
+    for phase in BLOCK_PHASES[1:]:
+        f, h = parts(phase)
+        if len(f) < 10 or len(h) < 10 or not (_balanced(dq, q, f, h) and _command_balanced(tau, f, h)):
+            continue
+        e = _extremes_ratio(tau, f, h)
+        if e >= best_e:
+            best, best_e = phase, e
+    return best
 
 
 def _command_balanced(tau: np.ndarray, fit_rows: np.ndarray, held_rows: np.ndarray) -> bool:
