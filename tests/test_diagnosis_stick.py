@@ -5,8 +5,8 @@ The adversarial draw 845171 (a fresh seed of the last round) hides a Coulomb fri
 reversal while its controller winds up, and the diagnosis returns ``unexplained`` on arm_j6 (the
 Coulomb law explains the sliding rows, not the holding torque). The entry must say that the joint
 is held at rest, on what share of the rows and with what holding torque (at most the friction's
-level, plus the filter's spread); a clean draw with long dwells at slow reversals (776539: up to
-80 ms at one count) must not be reported held."""
+level, plus the filter's spread); a clean draw whose encoder reads one count for up to 80 ms at
+slow reversals (776539) must not be reported held."""
 
 from __future__ import annotations
 
@@ -32,9 +32,11 @@ def test_a_joint_held_by_static_friction_is_reported_held():
         assert 0.6 < h["holding_torque_max"] / stuck[0].params["f_c"] < 1.6, h
         u = [u for u in d.unexplained if u["where"] == "arm_j6"]
         assert all("static friction" in x["note"] and x["held_still"] == h for x in u), u
-    # every joint reported held carries a holding torque well above its noise
+    # every joint reported is held on at least the reported share, with a holding torque
+    from hiro.analyses.diagnosis.stick import MIN_SHARE
+
     for j, h in held.items():
-        assert h["holding_torque_max"] > 0 and h["rows"] > 0, (j, h)
+        assert h["share"] >= MIN_SHARE and h["holding_torque_max"] > 0 and h["rows"] > 0, (j, h)
 
 
 def test_a_dwell_at_a_slow_reversal_of_a_clean_joint_is_not_held():

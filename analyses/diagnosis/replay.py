@@ -237,7 +237,7 @@ class Data:
     n_analysable: int = 0  # moving rows in both parts before the even thinning to max_rows per part
     split: str = ""  # how the rows were split (halves in time, alternating blocks, the held-out log)
     split_warning: str | None = None  # what the split cannot separate, when it is unbalanced
-    dwell: np.ndarray | None = None  # (n, n_dof) bool: in a dwell of the raw encoder (:func:`_dwells`)
+    dwell: np.ndarray | None = None  # (n, n_dof) bool: a joint at rest for a while (:func:`_dwells`); None if passive
 
     def take(self, idx: np.ndarray) -> "Data":
         """A view of the rows ``idx`` (full series unchanged)."""
@@ -403,7 +403,7 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
     return data
 
 
-#: Shortest dwell of the raw encoder [s] that :func:`_dwells` marks (a joint held still).
+#: Shortest stretch at rest [s] that :func:`_dwells` marks (where a joint may be held still).
 DWELL_S = 0.03
 
 
