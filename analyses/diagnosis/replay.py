@@ -377,8 +377,7 @@ def prepare(log: Log, joints: list[str], *, max_rows: int = MAX_ROWS, split_at: 
         # the large and the small swings (a free swing decays; halves in time would not)
         span = (tt >= tt[rows[0]]) & (tt <= tt[rows[-1]])
         phase = 0.0 if passive else _block_phase(tt, rows, span, tau, dq, q)
-        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S + phase).astype(int)
-        masks = {"fit": span & (blk % 2 == 0), "held": span & (blk % 2 == 1)}
+        masks = _block_masks(tt, rows, span, phase)
         fit_rows, held_rows = rows[masks["fit"][rows]], rows[masks["held"][rows]]
         if phase:
             split_note += f", shifted by {phase * BLOCK_S:g} s so that both parts reach the command's extremes"
@@ -529,6 +528,13 @@ def _extremes_ratio(tau: np.ndarray, fit_rows: np.ndarray, held_rows: np.ndarray
     return out
 
 
+def _block_masks(tt, rows, span, phase: float) -> dict:
+    """The alternating :data:`BLOCK_S` blocks over ``span`` (bool over the samples ``tt``), counted
+    from the first analysed row ``rows[0]`` and shifted by ``phase`` blocks: ``{"fit", "held"}`` masks."""
+    blk = np.floor((tt - tt[rows[0]]) / BLOCK_S + phase).astype(int)
+    return {"fit": span & (blk % 2 == 0), "held": span & (blk % 2 == 1)}
+
+
 def _block_phase(tt, rows, span, tau, dq, q) -> float:
     """The phase (fraction of :data:`BLOCK_S`) of the alternating blocks of an actively driven log:
     0 unless both parts reach the command's extremes less evenly than :data:`EXTREMES_BALANCE`
@@ -536,8 +542,8 @@ def _block_phase(tt, rows, span, tau, dq, q) -> float:
     extremes among those whose parts stay balanced in motion and command range (:func:`_balanced`,
     :func:`_command_balanced`), if it reaches :data:`EXTREMES_BALANCE`."""
     def parts(phase):
-        blk = np.floor((tt - tt[rows[0]]) / BLOCK_S + phase).astype(int)
-        return rows[(span & (blk % 2 == 0))[rows]], rows[(span & (blk % 2 == 1))[rows]]
+        m = _block_masks(tt, rows, span, phase)
+        return rows[m["fit"][rows]], rows[m["held"][rows]]
 
     f0, h0 = parts(0.0)
     if len(f0) < 10 or len(h0) < 10 or _extremes_ratio(tau, f0, h0) >= EXTREMES_BALANCE:
