@@ -277,6 +277,44 @@ def test_cogging_needs_periodic_structure_over_the_whole_range():
     assert not periodic_supported(cand, rows, detent[:, None], nf)
 
 
+def test_cogging_support_skips_a_band_the_held_out_rows_do_not_reach():
+    """When the held-out rows do not reach the lowest quarter of the fit rows' range (276534: a
+    finger's cogging of 9 x the noise was dropped for it), that band is not tested: the ripple is
+    kept, a smooth residual and a local detent are still dropped, and with two bands left to test
+    (fewer than PERIODIC_BANDS_TESTED) nothing is supported."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.core import PERIODIC_BANDS_TESTED, periodic_supported
+    from hiro.analyses.diagnosis.effects.cogging import fourier_columns
+
+    rng = np.random.default_rng(draw_seed(61))
+    n, nf = 2000, 1000
+    t = np.arange(n) * 1e-3
+    fit = 0.6 * np.sin(2 * np.pi * 0.7 * t[:nf]) + 0.3 * np.sin(2 * np.pi * 1.3 * t[:nf] + 1)
+    lo, hi = np.quantile(fit, 0.3), fit.max()  # the held-out rows stay above the lowest quarter
+    held = lo + (hi - lo) * (0.5 + 0.5 * np.sin(2 * np.pi * 1.1 * t[nf:]))
+    q = np.concatenate([fit, held])
+    rows = SimpleNamespace(q=q[:, None])
+    period = np.ptp(q) / 4.0
+    cand = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q, period, 1), -1)[:, None, :], 3)
+    noise = 0.01 * rng.normal(size=n)
+    ripple = 0.05 * np.sin(2 * np.pi * q / period + 0.4) + noise
+    smooth = 0.05 * (q + 0.8 * q ** 2 - 0.6 * q ** 3) + noise
+    x = (q - 0.35) / 0.02
+    detent = 0.2 * x * np.exp(0.5 * (1 - x * x)) + noise
+    assert np.sum(held < np.quantile(fit, 0.25)) == 0
+    assert periodic_supported(cand, rows, ripple[:, None], nf)
+    assert not periodic_supported(cand, rows, smooth[:, None], nf)
+    assert not periodic_supported(cand, rows, detent[:, None], nf)
+    # the held-out rows in the upper half of the range only: two bands to test, too few
+    assert PERIODIC_BANDS_TESTED == 3
+    top = np.quantile(fit, 0.55) + (hi - np.quantile(fit, 0.55)) * (0.5 + 0.5 * np.sin(2 * np.pi * 1.1 * t[nf:]))
+    q2 = np.concatenate([fit, top])
+    cand2 = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q2, period, 1), -1)[:, None, :], 3)
+    ripple2 = 0.05 * np.sin(2 * np.pi * q2 / period + 0.4) + noise
+    assert not periodic_supported(cand2, SimpleNamespace(q=q2[:, None]), ripple2[:, None], nf)
+
+
 def test_periodic_in_time_structure_is_found_and_noise_is_not():
     """A 7.3 Hz torque in coloured noise, fitted on alternating blocks and scored on the others:
     held-out R² high; the coloured noise alone: no structure."""

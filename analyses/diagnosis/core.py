@@ -315,6 +315,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     rho1_fine = np.array([float(np.clip(autocorrelation(fine[:nf, j], 1)[1], 0.0, 0.999)) for j in range(r.shape[1])])
     sigma = _coloured_scale(sigma_white, rho1, floor)
     noise_model.sigma_fine = _coloured_scale(sigma_white, np.minimum(rho1, rho1_fine), floor)
+    noise_model.scale = sigma  # before the level (LevelWith)
     if level:
         sigma = np.maximum(sigma, heldout_noise_level(cands, r, rows, periodic))
     ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
@@ -344,26 +345,71 @@ def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: b
     with the in-sample residual cancels what the fit takes (module docstring of
     :mod:`hiro.analyses.diagnosis.noise`)."""
     from hiro.analyses.diagnosis.noise import crossvalidated_level
-    from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
-    n, n_dof = r.shape
+    by_col = _regressors_by_column(cands)
+    return np.array([crossvalidated_level(_level_design(by_col, r, rows, j, periodic), r[:, j], LEVEL_FOLDS)
+                     for j in range(r.shape[1])])
+
+
+def _regressors_by_column(cands: list[Candidate]) -> dict[int, list[np.ndarray]]:
+    """Each joint column's candidate regressors (n, k) of ``cands`` (those of the measured signals
+    too, a delay's τ̇: what they explain is no noise)."""
     by_col: dict[int, list] = {}
-    for c in cands:  # the regressors of the measured signals too (a delay's τ̇): what they explain is no noise
+    for c in cands:
         for k, j in enumerate(np.asarray(c.cols, int)):
             by_col.setdefault(int(j), []).append(c.phi[:, k, :])
-    out = np.zeros(n_dof)
-    for j in range(n_dof):
-        cols = list(by_col.get(j, []))
-        for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
-                      (rows.ddq[:, j], None), (rows.tau[:, j], None)):
-            cols.append(_bin_indicators(v, by))
-        cols.append(_saturation_columns(rows.tau[:, j]))
-        X = np.concatenate(cols, axis=1)
-        sine = best_sinusoid(rows.t, _project_out(X, r[:, j])) if periodic else None
-        if sine is not None:
-            X = np.column_stack([X, sine(rows.t)])
-        out[j] = crossvalidated_level(X, r[:, j], LEVEL_FOLDS)
-    return out
+    return by_col
+
+
+def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, extra: np.ndarray | None = None) -> np.ndarray:
+    """The design (n, p) of joint ``j``'s cross-validated noise level (:func:`heldout_noise_level`):
+    its candidate regressors ``by_col[j]``, ``extra`` columns (n, k) when given, the bins of its state,
+    the saturation columns of its command and, ``periodic``, the best sinusoid in time of what those leave."""
+    from hiro.analyses.diagnosis.verdicts import best_sinusoid
+
+    cols = list(by_col.get(j, []))
+    if extra is not None:
+        cols.append(extra)
+    for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
+                  (rows.ddq[:, j], None), (rows.tau[:, j], None)):
+        cols.append(_bin_indicators(v, by))
+    cols.append(_saturation_columns(rows.tau[:, j]))
+    X = np.concatenate(cols, axis=1)
+    sine = best_sinusoid(rows.t, _project_out(X, r[:, j])) if periodic else None
+    return np.column_stack([X, sine(rows.t)]) if sine is not None else X
+
+
+class LevelWith:
+    """The noise scale of a candidate's joints with the candidate's own regressor in the level's
+    design (:func:`heldout_noise_level`): ``σ_c = max(σ_scale, min(level, level_c))`` (n_dof,) [N·m].
+
+    The level's design holds the cheap candidates and bins of each joint's state; a cogging
+    candidate (a Fourier series of 2-10 periods over the range) is built after it, and 12 quantile
+    bins of ``q`` cannot follow a ripple of several periods: a cogging left in the residual raised
+    its own joint's level and failed :data:`MIN_SNR` against it (845191: 0.13 N·m on arm_j2, 6 x
+    the noise, held-out reduction 61 %, SNR 1.35 against a level of 0.058 N·m, the noise's 0.02).
+    Cross-validated, a regressor fitted to the noise does not lower the level (its fit does not
+    carry to the held-out blocks); one that describes an effect does. Computed on demand, once per
+    candidate (:func:`_try_candidate`, only for a cogging candidate below :data:`MIN_SNR`)."""
+
+    def __init__(self, cands: list[Candidate], r: np.ndarray, rows, periodic: bool, scale: np.ndarray,
+                 sigma: np.ndarray):
+        self.by_col, self.r, self.rows, self.periodic = _regressors_by_column(cands), r, rows, periodic
+        self.scale, self.sigma = scale, sigma
+        self._cache: dict[int, np.ndarray] = {}
+
+    def __call__(self, cand: Candidate) -> np.ndarray:
+        from hiro.analyses.diagnosis.noise import crossvalidated_level
+
+        key = id(cand)
+        if key not in self._cache:
+            out = self.sigma.copy()
+            for k, j in enumerate(np.asarray(cand.cols, int)):
+                X = _level_design(self.by_col, self.r, self.rows, int(j), self.periodic, cand.phi[:, k, :])
+                lev = crossvalidated_level(X, self.r[:, j], LEVEL_FOLDS)
+                out[j] = max(float(self.scale[j]), min(float(self.sigma[j]), lev))
+            self._cache[key] = out
+        return self._cache[key]
 
 
 def _saturation_columns(u: np.ndarray) -> np.ndarray:
@@ -514,6 +560,10 @@ def effective_sizes(fitter, cands: list[Candidate], r: np.ndarray, nf: int) -> t
 #: each of :data:`PERIODIC_BANDS` quantile bands of the joint's q (a periodic law acts over the whole range).
 PERIODIC_SUPPORT = 0.05
 PERIODIC_BANDS = 4
+#: Bands with fewer held-out rows than this are not tested (the held-out blocks may not reach an end
+#: of the fit rows' range); at least :data:`PERIODIC_BANDS_TESTED` bands must be.
+PERIODIC_BAND_ROWS = 10
+PERIODIC_BANDS_TESTED = 3
 POLY_DEGREE = 3
 
 
@@ -527,6 +577,10 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dic
     the range of q** (:data:`PERIODIC_BANDS` quantile bands of the fit rows' q), the Fourier columns
     must lower the RMS by :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a local detent
     gains in one band only; a cogging of two or more periods over the range gains in every band.
+    A band that the held-out rows hardly visit (fewer than :data:`PERIODIC_BAND_ROWS`: the held-out
+    blocks do not reach one end of the fit rows' range) cannot be tested and is left out; at least
+    :data:`PERIODIC_BANDS_TESTED` bands must be tested. (Requiring every band dropped a cogging of
+    9 x the noise on a finger, 276534, whose held-out rows miss the lowest quarter of q.)
     ``cubic``: a dict kept by the caller across the candidates of one residual, holding each joint's
     cubic columns and cubic-only held-out residual (the same for every candidate of the joint;
     computed once)."""
@@ -551,13 +605,15 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dic
     qh = q[nf:]
     edges = np.quantile(q[:nf], np.linspace(0, 1, PERIODIC_BANDS + 1))
     band = np.clip(np.searchsorted(edges, qh, side="right") - 1, 0, PERIODIC_BANDS - 1)
+    tested = 0
     for m in (band == b for b in range(PERIODIC_BANDS)):
-        if m.sum() < 10:
-            return False
+        if m.sum() < PERIODIC_BAND_ROWS:
+            continue
+        tested += 1
         a, b = float(np.sqrt(np.mean(res[0][m] ** 2))), float(np.sqrt(np.mean(res[1][m] ** 2)))
         if a <= 0 or 1 - b / a < PERIODIC_SUPPORT:
             return False
-    return True
+    return tested >= PERIODIC_BANDS_TESTED
 
 
 def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np.ndarray) -> bool:
@@ -684,6 +740,10 @@ def _try_candidate(fitter: _Fitter, ctx: Context, cand: Candidate, chosen: list[
     ref = cur if rival is not None else base
     st = _stats(ref, new, cand.cols, nf, sigma, k_extra, fitter.ne)
     st["snr"] = _snr(contrib[:nf], sigma)
+    level_with = getattr(ctx, "level_with", None)
+    if (st["snr"] < MIN_SNR and cand.effect == "cogging_torque" and level_with is not None
+            and _eligible(st, k_extra, len(r) - nf)):
+        st["snr"] = _snr(contrib[:nf], level_with(cand))  # LevelWith: the level without the ripple
     if st["snr"] < MIN_SNR:
         return None
     return st, theta, params, rival, k_extra
@@ -1503,6 +1563,8 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     cheap = _add_candidates(ctx, False, [], twins)
     sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
                                   floor=floor, level=not data.passive)
+    if not data.passive:  # a cogging candidate's SNR against the level with its own regressor
+        ctx.level_with = LevelWith(cheap, r, rows, True, noise_model.scale, sigma)
     # where a joint is held by static friction (stick): reported, and named in its unexplained entry
     held_still = held_rows(data, rows_idx, r, getattr(noise_model, "sigma_fine", sigma))
     # ---- screening, candidates, eligibility
