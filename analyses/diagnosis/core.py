@@ -53,7 +53,7 @@ import numpy as np
 from hiro.analyses.diagnosis.effects import BY_NAME, LIBRARY, Candidate, Context
 from hiro.analyses.diagnosis.effects.base import pinned
 from hiro.analyses.diagnosis.replay import MAX_ROWS, Data, Replay, prepare, progress, resolve_model, rms, sg_window
-from hiro.analyses.diagnosis.stick import held_rows, stick_notes
+from hiro.analyses.diagnosis.stick import held_masks, held_rows, mask_held, stick_notes, stick_residual
 from hiro.errors import HiroInputError
 from hiro.logfile import Log, check_against_model, read_log
 
@@ -1370,20 +1370,22 @@ def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candid
 
 
 def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause], rows, nf: int, sigma: np.ndarray,
-                          ne, progress_on: bool):
+                          ne, progress_on: bool, held: dict | None = None):
     """The extended model's residual and the ``unexplained`` verdicts (:func:`verdicts.unexplained`).
 
     The noise scale ``sigma`` (n_dof,) [N·m] is the one with a short-period ripple in q removed when
     :func:`noise_model` has it, widened on the flagged joints by the model's stated tolerance
     (:func:`tolerance.tolerance_scale`). A cause that only nibbles at a residual it leaves
     unexplained is moved into that residual (not on a passive log, where causes are chosen on the
-    forward simulation). Returns ``(causes, extended, r_ext, unexpl)``; ``r_ext`` (n, n_dof) [N·m]."""
+    forward simulation). ``held``: the rows where a joint is held by static friction
+    (:func:`stick.held_masks`); there a named friction holds the joint (:func:`stick.stick_residual`).
+    Returns ``(causes, extended, r_ext, unexpl)``; ``r_ext`` (n, n_dof) [N·m]."""
     from hiro.analyses.diagnosis.verdicts import partial_causes
 
     n_dof = len(nominal.joints)
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
-    r_ext = extended.residual(rows)
+    r_ext = stick_residual(extended.residual(rows), held or {}, causes, nominal.joints)
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
     ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
     unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
@@ -1402,7 +1404,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
             progress(f"{c.effect} at {c.where} moved to the unexplained residual it only partly fits", progress_on)
         causes = [c for c in causes if c not in drop]
         extended = _extended(setup, nominal.sensors, causes, rows)
-        r_ext = extended.residual(rows)
+        r_ext = stick_residual(extended.residual(rows), held or {}, causes, nominal.joints)
         unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
@@ -1566,20 +1568,24 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     if not data.passive:  # a cogging candidate's SNR against the level with its own regressor
         ctx.level_with = LevelWith(cheap, r, rows, True, noise_model.scale, sigma)
     # where a joint is held by static friction (stick): reported, and named in its unexplained entry
-    held_still = held_rows(data, rows_idx, r, getattr(noise_model, "sigma_fine", sigma))
+    sigma_still = getattr(noise_model, "sigma_fine", sigma)
+    held_still = held_rows(data, rows_idx, r, sigma_still)
+    held = held_masks(data, rows_idx, r, sigma_still)
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen
     progress(f"screened joints: {[nominal.joints[i] for i in sorted(screen)] or 'none'}; building candidates", progress_on)
     cands = _add_candidates(ctx, True, [c for c in cheap if any(int(j) in screen for j in c.cols)], twins)
-    cands = _eligible_candidates(cands, data, rows, r, nf, tau_id, progress_on)
+    # a joint held by static friction: its held rows out of its own column (stick.mask_held)
+    r_sel, ne_sel = mask_held(cands, r, held, ne, nf)
+    cands = _eligible_candidates(cands, data, rows, r_sel, nf, tau_id, progress_on)
     progress(f"{len(cands)} candidates; selecting", progress_on)
     # ---- selection, exact check, verdicts
-    causes, ambiguous, left_out = _select(setup, nominal, data, ctx, cands, rows, r, nf, sigma, ne, screen,
+    causes, ambiguous, left_out = _select(setup, nominal, data, ctx, cands, rows, r_sel, nf, sigma, ne_sel, screen,
                                           max_causes, progress_on)
     ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
-                                                            progress_on)
+                                                            progress_on, held)
     ambiguous = _still_named(ambiguous, causes)
     stick_notes(unexpl, held_still)
     # ---- replays and gain

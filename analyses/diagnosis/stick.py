@@ -1,4 +1,4 @@
-"""Where a joint is held by static friction (stick): a finding the ``unexplained`` verdict names.
+"""Where a joint is held by static friction (stick): found, reported, and judged on its sliding rows.
 
 At rest a friction is not a law of q̇ but a constraint force: it holds any torque in
 ``[−f_s, f_s]`` (Coulomb's law is set-valued at ``q̇ = 0``), so over a dwell the residual
@@ -7,9 +7,9 @@ regressor of the vocabulary predicts it without being built from ``r_j`` itself 
 diagnosis does not do). A high Coulomb friction on a lightly driven joint (a wrist joint of the
 adversarial generator, f_c = 0.14-0.18 N·m against a command of ~0.2 N·m RMS) holds the joint at
 every reversal for 60-110 ms while its controller winds up; the Coulomb law then explains the
-sliding rows and not the held ones, and the joint comes back ``unexplained`` (seeds 845122, 845171,
-845192: held on 50, 38 and 23 % of the rows). The entry says so
-(``held_still``), with the share of the rows held and the largest holding torque:
+sliding rows and not the held ones, and the joint came back ``unexplained`` (seeds 845122, 845171,
+845192: held on 50, 38 and 23 % of the rows; a low torque saturation fitted the stuck rows better
+than the friction). So:
 
 * a *dwell* (:func:`hiro.analyses.diagnosis.replay._dwells`): the joint is at rest
   (``|q̇| <`` :data:`~hiro.analyses.diagnosis.replay.V_STILL`) for at least
@@ -18,15 +18,19 @@ sliding rows and not the held ones, and the joint comes back ``unexplained`` (se
 * *held*: the residual's standard deviation over the dwell's rows exceeds :data:`STICK_RATIO` ×
   the joint's noise scale (a dwell of a clean joint leaves ``r_j`` at the noise; a held joint
   carries a holding torque that changes as the command winds up while the joint does not move:
-  a constant offset does not count).
+  a constant offset does not count); reported (``held_still``: share of the rows, largest holding
+  torque) in the run info and in the joint's ``unexplained`` entry if it has one;
+* the selection judges a held joint on its **sliding rows** (:func:`mask_held`: the held rows
+  leave that joint's own column only; the other joints keep every row), and a friction named there
+  holds the joint at rest up to its static level in the extended model's residual
+  (:func:`stick_residual`). 845171 and 845192: the Coulomb friction alone, f_c within 8 %; 845122:
+  the friction, with arm_j4 ``unexplained`` as before.
 
-Tried and not kept: leaving the held rows out of the fits (of every joint: a row is one instant of
-the robot). With the first detector (one encoder count for 30 ms, RMS criterion) 845171 is named
-exactly (f_c 0.177 N·m, +6 %) but 845122 and 845192 are not (the wrist joints beside arm_j6 come
-back ``unexplained``); with this detector, which also finds the dwells where the encoder dithers by
-a count, 845171 and 845122 get the Coulomb friction plus a false torque offset on arm_j6 and
-arm_j4 ``unexplained``, and 276539 (exact before) is unchanged. 23-50 % of the rows gone leave the
-wrist's slow noise with too few independent samples."""
+Tried and not kept: leaving the held rows out of every joint's column (a row is one instant of the
+robot). 23-50 % of the rows gone left the neighbouring wrist joints' slow noise with too few
+independent samples (arm_j4 ``unexplained``, false torque offsets); 276539 was unchanged.
+Judging a held joint on its sliding rows alone fits ``f_c`` on the velocity law's own support and
+gives the other joints all their rows."""
 
 from __future__ import annotations
 
@@ -38,15 +42,10 @@ STICK_RATIO = 4.0
 MIN_SHARE = 0.05
 
 
-def held_rows(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> dict[str, dict]:
-    """The joints held by static friction on the selection rows.
-
-    ``data``: the :class:`~hiro.analyses.diagnosis.replay.Data` (its ``dwell`` mask, (n_data,
-    n_dof) bool, ``None`` on a passive log); ``rows_idx`` (n,): the selection rows' indices into
-    ``data``; ``r`` (n, n_dof) [N·m]: their nominal residual; ``sigma`` (n_dof,) [N·m]: the noise
-    scale. Returns ``{joint: {"rows", "share", "holding_torque_max" [N·m]}}`` for the joints held
-    on at least :data:`MIN_SHARE` of the rows."""
-    out: dict[str, dict] = {}
+def held_masks(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> dict[int, np.ndarray]:
+    """The selection rows at which each joint is held by static friction: ``{column: mask (n,) bool}``
+    for the joints held on at least :data:`MIN_SHARE` of the rows (arguments of :func:`held_rows`)."""
+    out: dict[int, np.ndarray] = {}
     if data.dwell is None or not len(rows_idx):
         return out
     from hiro.analyses.diagnosis.replay import _runs
@@ -60,10 +59,78 @@ def held_rows(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> d
             sel = order[lo:hi]
             if len(sel) > 2 and np.std(r[sel, j]) > STICK_RATIO * sigma[j]:
                 mark[sel] = True
-        share = float(mark.mean())
-        if share >= MIN_SHARE:
-            out[data.joints[j]] = {"rows": int(mark.sum()), "share": share,
-                                   "holding_torque_max": float(np.abs(r[mark, j]).max())}
+        if mark.mean() >= MIN_SHARE:
+            out[int(j)] = mark
+    return out
+
+
+def held_rows(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> dict[str, dict]:
+    """The joints held by static friction on the selection rows.
+
+    ``data``: the :class:`~hiro.analyses.diagnosis.replay.Data` (its ``dwell`` mask, (n_data,
+    n_dof) bool, ``None`` on a passive log); ``rows_idx`` (n,): the selection rows' indices into
+    ``data``; ``r`` (n, n_dof) [N·m]: their nominal residual; ``sigma`` (n_dof,) [N·m]: the noise
+    scale. Returns ``{joint: {"rows", "share", "holding_torque_max" [N·m]}}`` for the joints held
+    on at least :data:`MIN_SHARE` of the rows."""
+    return {data.joints[j]: {"rows": int(m.sum()), "share": float(m.mean()),
+                             "holding_torque_max": float(np.abs(r[m, j]).max())}
+            for j, m in held_masks(data, rows_idx, r, sigma).items()}
+
+
+def mask_held(cands, r: np.ndarray, masks: dict[int, np.ndarray], ne, nf: int):
+    """The selection's view of a joint held by static friction: its held rows left out of its own
+    column (a friction law of q̇ is fitted and judged on the sliding rows; the other joints keep
+    every row). ``r`` (n, n_dof) [N·m] and each candidate's regressor on that column are set to 0
+    on the held rows (the candidates' ``phi`` replaced by masked copies, in place), the effective
+    sample sizes ``ne = (fit, held-out)`` (n_dof,) scaled by the share of each part's rows kept.
+    Returns ``(r_masked, ne_masked)``."""
+    if not masks:
+        return r, ne
+    r = r.copy()
+    ne = None if ne is None else (ne[0].copy(), ne[1].copy())
+    for j, m in masks.items():
+        r[m, j] = 0.0
+        if ne is not None:
+            ne[0][j] *= max(1.0 - float(m[:nf].mean()), 0.05)
+            ne[1][j] *= max(1.0 - float(m[nf:].mean()), 0.05) if len(m) > nf else 1.0
+    for c in cands:
+        cols = np.asarray(c.cols, int)
+        hit = [k for k, j in enumerate(cols) if int(j) in masks]
+        if hit:
+            c.phi = c.phi.copy()
+            for k in hit:
+                c.phi[masks[int(cols[k])], k, :] = 0.0
+    return r, ne
+
+
+#: The static level [N·m] of each friction law, the torque its joint holds at rest.
+STATIC_LEVEL = {"coulomb_friction": lambda p: abs(p["f_c"]),
+                "stribeck_friction": lambda p: max(abs(p["f_c"]), abs(p["f_s"]))}
+
+
+def stick_residual(r_ext: np.ndarray, masks: dict[int, np.ndarray], causes, joints: list[str]) -> np.ndarray:
+    """The extended model's residual (n, n_dof) [N·m] with a named friction holding its joint at rest.
+
+    On the rows where a joint is held (:func:`held_masks`) a friction is a constraint force: it
+    takes whatever torque the rest of the model leaves, up to its static level ``f``
+    (:data:`STATIC_LEVEL`: ``f_c`` of a Coulomb law, ``max(f_c, f_s)`` of a Stribeck one); the
+    residual there is what exceeds it, ``r − clip(r, −f, f)``. ``f`` was fitted on the sliding rows
+    only (:func:`mask_held`); a joint held with no friction named keeps its residual."""
+    if not masks:
+        return r_ext
+    out = r_ext
+    for c in causes:
+        level = STATIC_LEVEL.get(c.effect)
+        if level is None or c.where not in joints:
+            continue
+        j = joints.index(c.where)
+        if j not in masks:
+            continue
+        if out is r_ext:
+            out = r_ext.copy()
+        m = masks[j]
+        f = level(c.params)
+        out[m, j] = out[m, j] - np.clip(out[m, j], -f, f)
     return out
 
 
