@@ -251,6 +251,19 @@ def test_saturation_correction_is_the_actuators_law():
     assert np.array_equal(Corrections(["a", "b"]).actuator(u), u)
 
 
+def _cogging_case(q: np.ndarray, period: float, noise: np.ndarray):
+    """A cogging candidate of one harmonic at ``period`` on a one-joint ``q`` (n,) and three residuals
+    (n, 1) with ``noise``: a ripple of that period, a smooth cubic, a local detent at q = 0.35."""
+    from hiro.analyses.diagnosis.effects.cogging import fourier_columns
+
+    cand = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q, period, 1), -1)[:, None, :], 3)
+    ripple = 0.05 * np.sin(2 * np.pi * q / period + 0.4) + noise
+    smooth = 0.05 * (q + 0.8 * q ** 2 - 0.6 * q ** 3) + noise
+    x = (q - 0.35) / 0.02
+    detent = 0.2 * x * np.exp(0.5 * (1 - x * x)) + noise
+    return cand, ripple[:, None], smooth[:, None], detent[:, None]
+
+
 def test_cogging_needs_periodic_structure_over_the_whole_range():
     """A Fourier series of 2+ periods over the range also fits a smooth residual (a model's length
     tolerance on a gravity-loaded joint) and, in part, a local detent: such candidates are dropped;
@@ -258,23 +271,16 @@ def test_cogging_needs_periodic_structure_over_the_whole_range():
     from types import SimpleNamespace
 
     from hiro.analyses.diagnosis.core import periodic_supported
-    from hiro.analyses.diagnosis.effects.cogging import fourier_columns
 
     rng = np.random.default_rng(6)
     n, nf = 2000, 1000
     t = np.arange(n) * 1e-3
     q = 0.6 * np.sin(2 * np.pi * 0.7 * t) + 0.3 * np.sin(2 * np.pi * 1.3 * t + 1)
     rows = SimpleNamespace(q=q[:, None])
-    period = np.ptp(q) / 3.0
-    cand = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q, period, 1), -1)[:, None, :], 3)
-    noise = 0.01 * rng.normal(size=n)
-    ripple = 0.05 * np.sin(2 * np.pi * q / period + 0.4) + noise
-    smooth = 0.05 * (q + 0.8 * q ** 2 - 0.6 * q ** 3) + noise
-    x = (q - 0.35) / 0.02
-    detent = 0.2 * x * np.exp(0.5 * (1 - x * x)) + noise
-    assert periodic_supported(cand, rows, ripple[:, None], nf)
-    assert not periodic_supported(cand, rows, smooth[:, None], nf)
-    assert not periodic_supported(cand, rows, detent[:, None], nf)
+    cand, ripple, smooth, detent = _cogging_case(q, np.ptp(q) / 3.0, 0.01 * rng.normal(size=n))
+    assert periodic_supported(cand, rows, ripple, nf)
+    assert not periodic_supported(cand, rows, smooth, nf)
+    assert not periodic_supported(cand, rows, detent, nf)
 
 
 def test_cogging_support_skips_a_band_the_held_out_rows_do_not_reach():
@@ -285,7 +291,6 @@ def test_cogging_support_skips_a_band_the_held_out_rows_do_not_reach():
     from types import SimpleNamespace
 
     from hiro.analyses.diagnosis.core import PERIODIC_BANDS_TESTED, periodic_supported
-    from hiro.analyses.diagnosis.effects.cogging import fourier_columns
 
     rng = np.random.default_rng(draw_seed(61))
     n, nf = 2000, 1000
@@ -294,25 +299,20 @@ def test_cogging_support_skips_a_band_the_held_out_rows_do_not_reach():
     lo, hi = np.quantile(fit, 0.3), fit.max()  # the held-out rows stay above the lowest quarter
     held = lo + (hi - lo) * (0.5 + 0.5 * np.sin(2 * np.pi * 1.1 * t[nf:]))
     q = np.concatenate([fit, held])
-    rows = SimpleNamespace(q=q[:, None])
-    period = np.ptp(q) / 4.0
-    cand = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q, period, 1), -1)[:, None, :], 3)
     noise = 0.01 * rng.normal(size=n)
-    ripple = 0.05 * np.sin(2 * np.pi * q / period + 0.4) + noise
-    smooth = 0.05 * (q + 0.8 * q ** 2 - 0.6 * q ** 3) + noise
-    x = (q - 0.35) / 0.02
-    detent = 0.2 * x * np.exp(0.5 * (1 - x * x)) + noise
+    period = np.ptp(q) / 4.0
+    cand, ripple, smooth, detent = _cogging_case(q, period, noise)
+    rows = SimpleNamespace(q=q[:, None])
     assert np.sum(held < np.quantile(fit, 0.25)) == 0
-    assert periodic_supported(cand, rows, ripple[:, None], nf)
-    assert not periodic_supported(cand, rows, smooth[:, None], nf)
-    assert not periodic_supported(cand, rows, detent[:, None], nf)
+    assert periodic_supported(cand, rows, ripple, nf)
+    assert not periodic_supported(cand, rows, smooth, nf)
+    assert not periodic_supported(cand, rows, detent, nf)
     # the held-out rows in the upper half of the range only: two bands to test, too few
     assert PERIODIC_BANDS_TESTED == 3
     top = np.quantile(fit, 0.55) + (hi - np.quantile(fit, 0.55)) * (0.5 + 0.5 * np.sin(2 * np.pi * 1.1 * t[nf:]))
     q2 = np.concatenate([fit, top])
-    cand2 = Candidate("cogging_torque", "j", np.array([0]), np.stack(fourier_columns(q2, period, 1), -1)[:, None, :], 3)
-    ripple2 = 0.05 * np.sin(2 * np.pi * q2 / period + 0.4) + noise
-    assert not periodic_supported(cand2, SimpleNamespace(q=q2[:, None]), ripple2[:, None], nf)
+    cand2, ripple2, _, _ = _cogging_case(q2, period, noise)
+    assert not periodic_supported(cand2, SimpleNamespace(q=q2[:, None]), ripple2, nf)
 
 
 def test_periodic_in_time_structure_is_found_and_noise_is_not():
