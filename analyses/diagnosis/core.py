@@ -1567,10 +1567,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
                                   floor=floor, level=not data.passive)
     if not data.passive:  # a cogging candidate's SNR against the level with its own regressor
         ctx.level_with = LevelWith(cheap, r, rows, True, noise_model.scale, sigma)
-    # where a joint is held by static friction (stick): reported, and named in its unexplained entry
-    sigma_still = getattr(noise_model, "sigma_fine", sigma)
-    held_still = held_rows(data, rows_idx, r, sigma_still)
-    held = held_masks(data, rows_idx, r, sigma_still)
+    # where a joint is held by static friction (stick): reported, judged on its sliding rows
+    held = held_masks(data, rows_idx, r, getattr(noise_model, "sigma_fine", sigma))
+    held_still = held_rows(nominal.joints, r, held)
     # ---- screening, candidates, eligibility
     screen, ctx.screen_sensors = _screen(nominal, r, nf, sigma)
     ctx.screen_cols = screen

@@ -44,7 +44,11 @@ MIN_SHARE = 0.05
 
 def held_masks(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> dict[int, np.ndarray]:
     """The selection rows at which each joint is held by static friction: ``{column: mask (n,) bool}``
-    for the joints held on at least :data:`MIN_SHARE` of the rows (arguments of :func:`held_rows`)."""
+    for the joints held on at least :data:`MIN_SHARE` of the rows.
+
+    ``data``: the :class:`~hiro.analyses.diagnosis.replay.Data` (its ``dwell`` mask, (n_data,
+    n_dof) bool, ``None`` on a passive log); ``rows_idx`` (n,): the selection rows' indices into
+    ``data``; ``r`` (n, n_dof) [N·m]: their nominal residual; ``sigma`` (n_dof,) [N·m]: the noise scale."""
     out: dict[int, np.ndarray] = {}
     if data.dwell is None or not len(rows_idx):
         return out
@@ -64,17 +68,13 @@ def held_masks(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> 
     return out
 
 
-def held_rows(data, rows_idx: np.ndarray, r: np.ndarray, sigma: np.ndarray) -> dict[str, dict]:
-    """The joints held by static friction on the selection rows.
-
-    ``data``: the :class:`~hiro.analyses.diagnosis.replay.Data` (its ``dwell`` mask, (n_data,
-    n_dof) bool, ``None`` on a passive log); ``rows_idx`` (n,): the selection rows' indices into
-    ``data``; ``r`` (n, n_dof) [N·m]: their nominal residual; ``sigma`` (n_dof,) [N·m]: the noise
-    scale. Returns ``{joint: {"rows", "share", "holding_torque_max" [N·m]}}`` for the joints held
-    on at least :data:`MIN_SHARE` of the rows."""
-    return {data.joints[j]: {"rows": int(m.sum()), "share": float(m.mean()),
-                             "holding_torque_max": float(np.abs(r[m, j]).max())}
-            for j, m in held_masks(data, rows_idx, r, sigma).items()}
+def held_rows(joints: list[str], r: np.ndarray, masks: dict[int, np.ndarray]) -> dict[str, dict]:
+    """The report of the joints held by static friction: ``{joint: {"rows", "share",
+    "holding_torque_max" [N·m]}}`` from the masks of :func:`held_masks` (over the selection rows),
+    ``r`` (n, n_dof) [N·m] their nominal residual, ``joints`` the column names."""
+    return {joints[j]: {"rows": int(m.sum()), "share": float(m.mean()),
+                        "holding_torque_max": float(np.abs(r[m, j]).max())}
+            for j, m in masks.items()}
 
 
 def mask_held(cands, r: np.ndarray, masks: dict[int, np.ndarray], ne, nf: int):
