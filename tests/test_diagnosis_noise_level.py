@@ -92,3 +92,33 @@ def test_a_ripple_left_in_the_level_is_removed_by_its_own_regressor():
     d = diagnose(case.log, keep_series=False)
     assert [h.effect for h in case.hidden] == ["cogging_torque"]
     assert score_adversarial(case, d)["exact"], (d.names(), d.unexplained)
+
+
+def test_a_state_bin_of_the_measured_torque_does_not_fit_its_own_noise():
+    """A joint whose torque is within its sensor noise: the measured torque is mostly that noise,
+    and the residual is the same noise. Bins of the measured torque learned on the fit rows then
+    "predict" the held-out residual (the noise fitted to itself); the verdict's ``tau`` structure
+    bins the model's torque (core.model_load) and finds nothing."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.verdicts import _binned_r2, structure_r2
+
+    seed = draw_seed(9107)
+    print("seed", seed)
+    rng = np.random.default_rng(seed)
+    t = np.arange(4000) * 1e-3
+    q = 0.3 * np.sin(2 * np.pi * 0.7 * t) + 0.1 * np.sin(2 * np.pi * 1.9 * t + 1.0)
+    dq, ddq = np.gradient(q, t), np.gradient(np.gradient(q, t), t)
+    e = lfilter([1.0], [1.0, -np.exp(-1e-3 / 0.08)], rng.normal(size=len(t)))
+    noise = 0.02 * e / np.sqrt(np.mean(e * e))
+    tau_model = 0.01 * np.sin(2 * np.pi * 0.7 * t + 0.4)
+    tau = tau_model + noise
+    col = lambda x: x[:, None]  # noqa: E731
+    rows = SimpleNamespace(q=col(q), dq=col(dq), ddq=col(ddq), tau=col(tau), t=t)
+    nf = 2000
+    r = col(noise)
+    self_fit, _ = _binned_r2(tau[:nf], noise[:nf], tau[nf:], noise[nf:])
+    r2_load = structure_r2(rows, r, nf, 0)["tau"][0]
+    print("held-out R² of bins of the measured torque", round(self_fit, 3), "of the model's torque", round(r2_load, 3))
+    assert self_fit > 0.5  # the noise predicts itself
+    assert r2_load < 0.1

@@ -250,7 +250,8 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
 
     The *noise residual* is what is left once every candidate regressor that reaches the joint
     is fitted to it (:func:`effective_sizes`) and then a piecewise-constant function of the
-    joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and ``τ`` (:data:`NOISE_BINS` quantile bins,
+    joint's own ``q`` (per direction of motion), ``q̇``, ``q̈`` and the model's torque
+    (:func:`model_load`; :data:`NOISE_BINS` quantile bins,
     one backfitting pass, each part on itself) and, ``periodic`` (not on a passive log, whose
     free swing is itself periodic in time), the best sinusoid in time above 2 Hz
     (:func:`hiro.analyses.diagnosis.verdicts.best_sinusoid`): an effect (named or not) repeats with the state,
@@ -272,6 +273,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
     sat = saturated_residual(cands, r, nf, sigma_white)
+    load = model_load(rows, r)
     cross = sat.copy()
     fine = sat.copy()
     for part in (slice(0, nf), slice(nf, None)):
@@ -279,7 +281,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
             x = sat[part, j]
             d = rows.take(np.arange(len(rows.t))[part])
             s = (d.dq[:, j] > 0).astype(int)
-            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (d.tau[:, j], None)):
+            for v, by in ((d.q[:, j], s), (d.dq[:, j], None), (d.ddq[:, j], None), (load[part, j], None)):
                 x = x - _bin_means(v, x, by)
             sine = best_sinusoid(d.t, x) if periodic else None  # a disturbance periodic in time is not noise
             if sine is not None:
@@ -296,7 +298,7 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
         # kept; learned in-sample, the bins absorb much of a noise with few independent samples
         xs = [cross[ix, j].copy() for ix in parts]
         for var in ("q", "dq", "ddq", "tau"):
-            vs = [getattr(d, var)[:, j] for d in ds]
+            vs = [load[ix, j] for ix in parts] if var == "tau" else [getattr(d, var)[:, j] for d in ds]
             by = [(d.dq[:, j] > 0).astype(int) for d in ds] if var == "q" else [None, None]
             preds = [_bin_cross(vs[1], xs[1], vs[0], by[1], by[0]), _bin_cross(vs[0], xs[0], vs[1], by[0], by[1])]
             xs = [x - p for x, p in zip(xs, preds)]
@@ -326,6 +328,16 @@ NOISE_BINS = 12
 NOISE_FINE_BINS = 48
 #: Contiguous blocks of rows of the cross-validated noise level (:func:`heldout_noise_level`).
 LEVEL_FOLDS = 8
+
+
+def model_load(rows, r: np.ndarray) -> np.ndarray:
+    """The model's joint torque ``τ_model = τ_measured − r`` (n, n_dof) [N·m], ``r`` the residual of
+    that model: the load against which the noise residual and the ``unexplained`` verdict bin their
+    residual (never the measured ``τ``, whose sensor noise is the residual's own: bins of it fit the
+    noise to itself, out of sample too. A joint whose torque is within its noise: bins of the
+    measured torque learned on the fit rows predict 82 % of the held-out noise, bins of the model's
+    torque nothing, ``test_a_state_bin_of_the_measured_torque_does_not_fit_its_own_noise``)."""
+    return rows.tau - r
 
 
 def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: bool = True) -> np.ndarray:
@@ -371,7 +383,7 @@ def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, ext
     if extra is not None:
         cols.append(extra)
     for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
-                  (rows.ddq[:, j], None), (rows.tau[:, j], None)):
+                  (rows.ddq[:, j], None), (rows.tau[:, j] - r[:, j], None)):  # the model's load (model_load)
         cols.append(_bin_indicators(v, by))
     cols.append(_saturation_columns(rows.tau[:, j]))
     X = np.concatenate(cols, axis=1)

@@ -135,11 +135,14 @@ def _binned_r2(xf, rf, xh, rh, n_bins=N_BINS, by=None, uniform: bool = False) ->
 
 
 def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
-    """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction."""
+    """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction;
+    ``tau`` is the model's torque ``τ_measured − r`` (:func:`hiro.analyses.diagnosis.core.model_load`),
+    not the measured one, whose noise is the residual's own."""
     d = rows
     rf, rh = r[:nf, j], r[nf:, j]
     out = {}
-    for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", d.tau[:, j])):
+    load = d.tau[:, j] - r[:, j]  # the model's torque (core.model_load), not the measured one
+    for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", load)):
         out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
     if nf >= 10 * N_FINE_BINS:
         out["q (fine bins)"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, n_bins=N_FINE_BINS, uniform=True)
@@ -250,8 +253,9 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
         corr = {}
+        load = rows.tau[nf:, j] - rh  # the model's torque (core.model_load)
         for nm, x in (("q", rows.q[nf:, j]), ("dq", rows.dq[nf:, j]), ("ddq", rows.ddq[nf:, j]),
-                      ("tau", rows.tau[nf:, j]), ("|tau|", np.abs(rows.tau[nf:, j])), ("t", rows.t[nf:])):
+                      ("tau", load), ("|tau|", np.abs(load)), ("t", rows.t[nf:])):
             if np.std(x) > 0 and np.std(rh) > 0:
                 corr[nm] = round(float(np.corrcoef(x, rh)[0, 1]), 3)
         out.append({"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
