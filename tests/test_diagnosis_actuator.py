@@ -126,6 +126,38 @@ def test_a_dead_band_that_is_an_offset_on_its_trajectory_is_not_drawn():
         assert (h is not None) == drawn, (drawn, h)
 
 
+def test_the_commands_saturation_regressors_do_not_fit_its_own_noise():
+    """The logged command carries the torque noise that the residual is made of; the saturation
+    regressors at the grid's levels live in its tails, where that noise decides how far the
+    command goes beyond a level. With no saturation in the data they fitted the noise to itself,
+    out of sample too: the cross-validated level of a low-passed noise (50-200 ms) fell to ~0.4 of
+    it (the arm's wrist joints: a clean log named a spring on arm_j6). They stay in the level's
+    design only when they lower it by more than core.SAT_LEVEL_GAIN; a saturation that dominates the
+    residual keeps them (the test below)."""
+    from types import SimpleNamespace
+
+    from scipy.signal import lfilter
+
+    from hiro.analyses.diagnosis.core import LEVEL_FOLDS, _level_design, heldout_noise_level
+    from hiro.analyses.diagnosis.noise import crossvalidated_level
+
+    rng = np.random.default_rng(draw_seed(5152))
+    n = 4000
+    t = np.arange(n) * 1e-3
+    q = 0.4 * np.sin(2 * np.pi * 0.7 * t) + 0.1 * np.sin(2 * np.pi * 1.7 * t + 1.0)
+    rows = SimpleNamespace(t=t, q=q[:, None], dq=np.gradient(q, t)[:, None], ddq=np.gradient(np.gradient(q, t), t)[:, None])
+    gated, with_sat = [], []
+    for _ in range(6):
+        e = lfilter([1.0], [1.0, -np.exp(-1e-3 / rng.uniform(0.05, 0.2))], rng.normal(size=n))
+        e = 0.02 * e / np.sqrt(np.mean(e * e))
+        rows.tau = (0.15 * np.sin(2 * np.pi * 0.7 * t + 0.4) + e)[:, None]
+        gated.append(heldout_noise_level([], e[:, None], rows, periodic=False)[0] / 0.02)
+        with_sat.append(crossvalidated_level(_level_design({}, e[:, None], rows, 0, False), e, LEVEL_FOLDS) / 0.02)
+    print("level / noise: gated", np.round(gated, 2), "with the saturation columns", np.round(with_sat, 2))
+    assert max(with_sat) < 0.55  # measured 0.33-0.45: the noise fitted to itself
+    assert min(gated) > 0.6  # measured 0.70-1.05
+
+
 def test_a_saturated_command_does_not_raise_the_noise_level():
     """The cross-validated noise level (core.heldout_noise_level) of a residual that is white noise
     plus a hard saturation of the logged command (a controller wound up beyond the level on most

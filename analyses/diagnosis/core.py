@@ -318,8 +318,10 @@ def noise_model(cands: list[Candidate], r: np.ndarray, nf: int, rows, sigma_whit
     sigma = _coloured_scale(sigma_white, rho1, floor)
     noise_model.sigma_fine = _coloured_scale(sigma_white, np.minimum(rho1, rho1_fine), floor)
     noise_model.scale = sigma  # before the level (LevelWith)
+    noise_model.level_saturation = None
     if level:
-        sigma = np.maximum(sigma, heldout_noise_level(cands, r, rows, periodic))
+        lev, noise_model.level_saturation = _levels(cands, r, rows, periodic)
+        sigma = np.maximum(sigma, lev)
     ne = (effective_n_columns(sat[:nf]), effective_n_columns(sat[nf:]))
     return sigma, ne, rho1
 
@@ -345,7 +347,7 @@ def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: b
     absorb: :func:`hiro.analyses.diagnosis.noise.crossvalidated_level` of the joint's column on
     every candidate regressor that reaches it (those of measured signals included) and the
     :data:`NOISE_BINS` quantile-bin indicators of its ``q`` (per direction of motion), ``q̇``, ``q̈``
-    and ``τ`` (the bins of :func:`noise_model`) and, ``periodic``, the best sinusoid in time of what
+    and the model's torque (:func:`model_load`; the bins of :func:`noise_model`) and, ``periodic``, the best sinusoid in time of what
     those leave (its shape; a disturbance periodic in time is not noise), :data:`LEVEL_FOLDS` blocks of rows.
 
     Why: a torque noise low-passed over 50-200 ms has only 10-40 independent samples in a 4 s log;
@@ -356,11 +358,34 @@ def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: b
     then passed :data:`MIN_SNR` at 1.6 "noises". Held-out blocks see the noise whole; the product
     with the in-sample residual cancels what the fit takes (module docstring of
     :mod:`hiro.analyses.diagnosis.noise`)."""
+    return _levels(cands, r, rows, periodic)[0]
+
+
+#: The logged command's saturation regressors stay in a joint's level design only when they lower
+#: its cross-validated level by more than this factor (a saturation that dominates the residual:
+#: 13 and 24 on the draws 276614 and 276609 that hid themselves without them, 6.7 in
+#: test_a_saturated_command_does_not_raise_the_noise_level). Below it they are mostly
+#: the noise fitted to itself: the command is logged with the torque noise in it, and its tails are
+#: where a saturation regressor lives; on 7 clean logs they lowered arm_j6's level 1.5-3.8 x (to
+#: 0.26-0.4 of its noise), a finger's up to 2.2 x, and the clean draw 1155304 named a spring on
+#: arm_j6 with them (nothing without). A joint above the factor keeps them (the design before).
+SAT_LEVEL_GAIN = 3.0
+
+
+def _levels(cands: list[Candidate], r: np.ndarray, rows, periodic: bool) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`heldout_noise_level` (n_dof,) [N·m] and, per joint, whether the command's saturation
+    regressors are in its design (:data:`SAT_LEVEL_GAIN`) (n_dof,) bool."""
     from hiro.analyses.diagnosis.noise import crossvalidated_level
 
     by_col = _regressors_by_column(cands)
-    return np.array([crossvalidated_level(_level_design(by_col, r, rows, j, periodic), r[:, j], LEVEL_FOLDS)
-                     for j in range(r.shape[1])])
+    level, keep = np.zeros(r.shape[1]), np.zeros(r.shape[1], bool)
+    for j in range(r.shape[1]):
+        without = crossvalidated_level(_level_design(by_col, r, rows, j, periodic, saturation=False), r[:, j],
+                                       LEVEL_FOLDS)
+        with_ = crossvalidated_level(_level_design(by_col, r, rows, j, periodic), r[:, j], LEVEL_FOLDS)
+        keep[j] = without > SAT_LEVEL_GAIN * with_
+        level[j] = with_ if keep[j] else without
+    return level, keep
 
 
 def _regressors_by_column(cands: list[Candidate]) -> dict[int, list[np.ndarray]]:
@@ -373,10 +398,12 @@ def _regressors_by_column(cands: list[Candidate]) -> dict[int, list[np.ndarray]]
     return by_col
 
 
-def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, extra: np.ndarray | None = None) -> np.ndarray:
+def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, extra: np.ndarray | None = None,
+                  saturation: bool = True) -> np.ndarray:
     """The design (n, p) of joint ``j``'s cross-validated noise level (:func:`heldout_noise_level`):
     its candidate regressors ``by_col[j]``, ``extra`` columns (n, k) when given, the bins of its state,
-    the saturation columns of its command and, ``periodic``, the best sinusoid in time of what those leave."""
+    ``saturation``, the saturation columns of its command (:data:`SAT_LEVEL_GAIN`) and, ``periodic``,
+    the best sinusoid in time of what those leave."""
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
     cols = list(by_col.get(j, []))
@@ -385,7 +412,8 @@ def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, ext
     for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
                   (rows.ddq[:, j], None), (rows.tau[:, j] - r[:, j], None)):  # the model's load (model_load)
         cols.append(_bin_indicators(v, by))
-    cols.append(_saturation_columns(rows.tau[:, j]))
+    if saturation:
+        cols.append(_saturation_columns(rows.tau[:, j]))
     X = np.concatenate(cols, axis=1)
     sine = best_sinusoid(rows.t, _project_out(X, r[:, j])) if periodic else None
     return np.column_stack([X, sine(rows.t)]) if sine is not None else X
@@ -405,9 +433,10 @@ class LevelWith:
     candidate (:func:`_try_candidate`, only for a cogging candidate below :data:`MIN_SNR`)."""
 
     def __init__(self, cands: list[Candidate], r: np.ndarray, rows, periodic: bool, scale: np.ndarray,
-                 sigma: np.ndarray):
+                 sigma: np.ndarray, saturation: np.ndarray | None = None):
         self.by_col, self.r, self.rows, self.periodic = _regressors_by_column(cands), r, rows, periodic
         self.scale, self.sigma = scale, sigma
+        self.saturation = np.ones(r.shape[1], bool) if saturation is None else saturation  # the level's choice
         self._cache: dict[int, np.ndarray] = {}
 
     def __call__(self, cand: Candidate) -> np.ndarray:
@@ -417,7 +446,8 @@ class LevelWith:
         if key not in self._cache:
             out = self.sigma.copy()
             for k, j in enumerate(np.asarray(cand.cols, int)):
-                X = _level_design(self.by_col, self.r, self.rows, int(j), self.periodic, cand.phi[:, k, :])
+                X = _level_design(self.by_col, self.r, self.rows, int(j), self.periodic, cand.phi[:, k, :],
+                                  bool(self.saturation[j]))
                 lev = crossvalidated_level(X, self.r[:, j], LEVEL_FOLDS)
                 out[j] = max(float(self.scale[j]), min(float(self.sigma[j]), lev))
             self._cache[key] = out
@@ -1578,7 +1608,7 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     sigma, ne, rho1 = noise_model(cheap, r, nf, rows, sigma_white, periodic=not data.passive,
                                   floor=floor, level=not data.passive)
     if not data.passive:  # a cogging candidate's SNR against the level with its own regressor
-        ctx.level_with = LevelWith(cheap, r, rows, True, noise_model.scale, sigma)
+        ctx.level_with = LevelWith(cheap, r, rows, True, noise_model.scale, sigma, noise_model.level_saturation)
     # where a joint is held by static friction (stick): reported, judged on its sliding rows
     held = held_masks(data, rows_idx, r, getattr(noise_model, "sigma_fine", sigma))
     held_still = held_rows(nominal.joints, r, held)
