@@ -50,17 +50,22 @@ def test_crossvalidated_level_of_white_and_of_low_passed_noise():
 
 
 
-def test_a_ripple_left_in_the_level_is_removed_by_its_own_regressor():
-    """A cogging of several periods over the range is a residual the level's design (bins of the
-    state) cannot follow: the level takes it as noise (845191: a cogging 6 x the noise then failed
-    MIN_SNR against it). With the cogging candidate's own regressor in the design
-    (core.LevelWith) the level is the noise's again; a regressor of a ripple that is not there
+def test_a_ripple_left_in_the_level_is_removed_by_its_own_regressor(monkeypatch):
+    """A cogging of several periods over the range is a residual that 12 quantile bins of the state
+    cannot follow: with those alone the level takes it as noise (845191: a cogging 6 x the noise
+    on arm_j2 raised its level to 0.062 N·m; the joint then fell under the screening ratio, 1.38 <
+    1.4, and no cogging candidate was built). The level's design carries the noise model's fine
+    uniform bins of ``q`` (core.LEVEL_FINE) and the cogging candidate's own regressor
+    (core.LevelWith): the level is then the noise's again; a regressor of a ripple that is not there
     does not lower the level of a coloured noise (cross-validated: its fit to the noise does not
-    carry over). Then the diagnosis names that draw's cogging exactly."""
+    carry over). The measured torque is the model's plus the residual (the command carries the
+    noise: its saturation columns must not fit it, core.SAT_LEVEL_GAIN). Then the diagnosis names
+    that draw's cogging exactly."""
     from types import SimpleNamespace
 
     from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
-    from hiro.analyses.diagnosis.core import LevelWith, diagnose, heldout_noise_level
+    from hiro.analyses.diagnosis import core
+    from hiro.analyses.diagnosis.core import LevelWith, _levels, diagnose
     from hiro.analyses.diagnosis.effects import Candidate
     from hiro.analyses.diagnosis.effects.cogging import fourier_columns
 
@@ -70,8 +75,12 @@ def test_a_ripple_left_in_the_level_is_removed_by_its_own_regressor():
     t = np.arange(n) * 1e-3
     q = 0.4 * np.sin(2 * np.pi * 0.6 * t) + 0.15 * np.sin(2 * np.pi * 1.1 * t + 1.0)
     dq = np.gradient(q, t)
-    rows = SimpleNamespace(t=t, q=q[:, None], dq=dq[:, None], ddq=np.gradient(dq, t)[:, None],
-                           tau=(0.3 * np.sin(2 * np.pi * 0.6 * t + 0.5))[:, None])
+    model = 0.3 * np.sin(2 * np.pi * 0.6 * t + 0.5)  # the model's torque; measured = model + residual
+
+    def rows_of(r):
+        return SimpleNamespace(t=t, q=q[:, None], dq=dq[:, None], ddq=np.gradient(dq, t)[:, None],
+                               tau=(model + r)[:, None])
+
     period = float(np.ptp(q)) / 6.3
     phi = np.stack(fourier_columns(q, period, 1), -1)[:, None, :]
     cand = Candidate("cogging_torque", "j", np.array([0]), phi, 3)
@@ -80,12 +89,19 @@ def test_a_ripple_left_in_the_level_is_removed_by_its_own_regressor():
     noise = lfilter([1.0], [1.0, -np.exp(-1e-3 / tau_c)], rng.normal(size=n))
     noise *= sigma / np.sqrt(np.mean(noise ** 2))
     ripple = 0.06 * np.sin(2 * np.pi * q / period + rng.uniform(0, 6))
-    level_noise = heldout_noise_level([], noise[:, None], rows, periodic=True)[0]
-    level = heldout_noise_level([], (ripple + noise)[:, None], rows, periodic=True)
-    with_own = LevelWith([], (ripple + noise)[:, None], rows, True, np.array([1e-4]), level)(cand)[0]
-    alone = LevelWith([], noise[:, None], rows, True, np.array([1e-4]), np.array([level_noise]))(cand)[0]
-    print(seed, level_noise, level[0], with_own, alone)
-    assert level[0] > 1.8 * level_noise  # the ripple taken as noise
+    lev_noise, keep_noise = _levels([], noise[:, None], rows_of(noise), True)
+    level, keep = _levels([], (ripple + noise)[:, None], rows_of(ripple + noise), True)
+    monkeypatch.setattr(core, "LEVEL_FINE", False)
+    coarse = _levels([], (ripple + noise)[:, None], rows_of(ripple + noise), True)[0][0]
+    monkeypatch.setattr(core, "LEVEL_FINE", True)
+    level_noise = lev_noise[0]
+    with_own = LevelWith([], (ripple + noise)[:, None], rows_of(ripple + noise), True, np.array([1e-4]), level,
+                         keep)(cand)[0]
+    alone = LevelWith([], noise[:, None], rows_of(noise), True, np.array([1e-4]), lev_noise, keep_noise)(cand)[0]
+    print(seed, level_noise, level[0], coarse, with_own, alone)
+    assert level_noise > 0.5 * sigma  # the command's noise is not fitted to itself (SAT_LEVEL_GAIN)
+    assert coarse > 1.8 * level_noise  # coarse bins alone: the ripple taken as noise
+    assert level[0] < 1.35 * level_noise  # the fine bins of q follow it
     assert with_own == pytest.approx(level_noise, rel=0.15)  # ... and removed by its own regressor
     assert alone >= 0.85 * level_noise  # a regressor of no ripple leaves the noise's level
     case = draw_adversarial(845191, duration=4.0)

@@ -345,10 +345,13 @@ def model_load(rows, r: np.ndarray) -> np.ndarray:
 def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: bool = True) -> np.ndarray:
     """Per joint noise level (n_dof,) [N·m] of the residual ``r`` (n, n_dof) that its own fit does not
     absorb: :func:`hiro.analyses.diagnosis.noise.crossvalidated_level` of the joint's column on
-    every candidate regressor that reaches it (those of measured signals included) and the
+    every candidate regressor that reaches it (those of measured signals included), the
     :data:`NOISE_BINS` quantile-bin indicators of its ``q`` (per direction of motion), ``q̇``, ``q̈``
-    and the model's torque (:func:`model_load`; the bins of :func:`noise_model`) and, ``periodic``, the best sinusoid in time of what
-    those leave (its shape; a disturbance periodic in time is not noise), :data:`LEVEL_FOLDS` blocks of rows.
+    and the model's torque (:func:`model_load`; the bins of :func:`noise_model`), the
+    :data:`NOISE_FINE_BINS` uniform bins of ``q`` (:data:`LEVEL_FINE`), the command's saturation
+    regressors where they lower the level by :data:`SAT_LEVEL_GAIN` and, ``periodic``, the best
+    sinusoid in time of what those leave (its shape; a disturbance periodic in time is not noise),
+    :data:`LEVEL_FOLDS` blocks of rows.
 
     Why: a torque noise low-passed over 50-200 ms has only 10-40 independent samples in a 4 s log;
     the ~85 in-sample parameters of the saturated residual and its bins absorb half its variance
@@ -412,6 +415,8 @@ def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, ext
     for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
                   (rows.ddq[:, j], None), (rows.tau[:, j] - r[:, j], None)):  # the model's load (model_load)
         cols.append(_bin_indicators(v, by))
+    if LEVEL_FINE and len(r) >= 10 * NOISE_FINE_BINS:  # a local or short-period structure in q (noise_model's)
+        cols.append(_bin_indicators(rows.q[:, j], None, NOISE_FINE_BINS, uniform=True))
     if saturation:
         cols.append(_saturation_columns(rows.tau[:, j]))
     X = np.concatenate(cols, axis=1)
@@ -425,8 +430,8 @@ class LevelWith:
 
     The level's design holds the cheap candidates and bins of each joint's state; a cogging
     candidate (a Fourier series of 2-10 periods over the range) is built after it, and 12 quantile
-    bins of ``q`` cannot follow a ripple of several periods: a cogging left in the residual raised
-    its own joint's level and failed :data:`MIN_SNR` against it (845191: 0.13 N·m on arm_j2, 6 x
+    bins of ``q`` cannot follow a ripple of several periods (the 48 uniform ones of
+    :data:`LEVEL_FINE` follow it in part): a cogging left in the residual raised its own joint's level and failed :data:`MIN_SNR` against it (845191: 0.13 N·m on arm_j2, 6 x
     the noise, held-out reduction 61 %, SNR 1.35 against a level of 0.058 N·m, the noise's 0.02).
     Cross-validated, a regressor fitted to the noise does not lower the level (its fit does not
     carry to the held-out blocks); one that describes an effect does. Computed on demand, once per
@@ -467,11 +472,20 @@ def _saturation_columns(u: np.ndarray) -> np.ndarray:
     return np.column_stack(out) if out else np.zeros((len(u), 0))
 
 
-def _bin_indicators(v: np.ndarray, by=None, n_bins: int = NOISE_BINS) -> np.ndarray:
+#: The level's design carries the noise model's :data:`NOISE_FINE_BINS` uniform bins of ``q`` (a local
+#: or short-period structure in q): without them a cogging of several periods over the range,
+#: which :data:`NOISE_BINS` quantile bins cannot follow, raised its own joint's level (845191: a
+#: cogging 6 x the noise on arm_j2 lifted the level to 0.062 N·m, the noise's 0.02, and the joint
+#: fell under :data:`SCREEN_RATIO` at 1.38, so no cogging candidate was built).
+LEVEL_FINE = True
+
+
+def _bin_indicators(v: np.ndarray, by=None, n_bins: int = NOISE_BINS, uniform: bool = False) -> np.ndarray:
     """Indicator columns (n, bins) of the quantile bins of ``v`` (those of :func:`_bin_means`), split by ``by``."""
     if np.std(v) == 0:
         return np.zeros((len(v), 0))
-    edges = np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1)))
+    edges = (np.linspace(float(v.min()), float(v.max()), n_bins + 1) if uniform
+             else np.unique(np.quantile(v, np.linspace(0, 1, n_bins + 1))))
     nb = max(1, len(edges) - 1)
     b = np.clip(np.searchsorted(edges, v, side="right") - 1, 0, nb - 1)
     if by is not None:
