@@ -431,8 +431,9 @@ class LevelWith:
     The level's design holds the cheap candidates and bins of each joint's state; a cogging
     candidate (a Fourier series of 2-10 periods over the range) is built after it, and 12 quantile
     bins of ``q`` cannot follow a ripple of several periods (the 48 uniform ones of
-    :data:`LEVEL_FINE` follow it in part): a cogging left in the residual raised its own joint's level and failed :data:`MIN_SNR` against it (845191: 0.13 N·m on arm_j2, 6 x
-    the noise, held-out reduction 61 %, SNR 1.35 against a level of 0.058 N·m, the noise's 0.02).
+    :data:`LEVEL_FINE` follow it in part): a cogging left in the residual raised its own joint's
+    level and failed :data:`MIN_SNR` against it (845191: 0.13 N·m on arm_j2, 6 x the noise,
+    held-out reduction 61 %, SNR 1.35 against a level of 0.058 N·m, the noise's 0.02).
     Cross-validated, a regressor fitted to the noise does not lower the level (its fit does not
     carry to the held-out blocks); one that describes an effect does. Computed on demand, once per
     candidate (:func:`_try_candidate`, only for a cogging candidate below :data:`MIN_SNR`)."""
