@@ -332,14 +332,14 @@ NOISE_FINE_BINS = 48
 LEVEL_FOLDS = 8
 
 
-def model_load(rows, r: np.ndarray) -> np.ndarray:
-    """The model's joint torque ``τ_model = τ_measured − r`` (n, n_dof) [N·m], ``r`` the residual of
-    that model: the load against which the noise residual and the ``unexplained`` verdict bin their
+def model_load(rows, r: np.ndarray, j: int | None = None) -> np.ndarray:
+    """The model's joint torque ``τ_model = τ_measured − r`` (n, n_dof) [N·m], or joint ``j``'s
+    column (n,) when given, ``r`` the residual of that model: the load against which the noise residual and the ``unexplained`` verdict bin their
     residual (never the measured ``τ``, whose sensor noise is the residual's own: bins of it fit the
     noise to itself, out of sample too. A joint whose torque is within its noise: bins of the
     measured torque learned on the fit rows predict 82 % of the held-out noise, bins of the model's
     torque nothing, ``test_a_state_bin_of_the_measured_torque_does_not_fit_its_own_noise``)."""
-    return rows.tau - r
+    return rows.tau - r if j is None else rows.tau[:, j] - r[:, j]
 
 
 def heldout_noise_level(cands: list[Candidate], r: np.ndarray, rows, periodic: bool = True) -> np.ndarray:
@@ -413,7 +413,7 @@ def _level_design(by_col: dict, r: np.ndarray, rows, j: int, periodic: bool, ext
     if extra is not None:
         cols.append(extra)
     for v, by in ((rows.q[:, j], (rows.dq[:, j] > 0).astype(int)), (rows.dq[:, j], None),
-                  (rows.ddq[:, j], None), (rows.tau[:, j] - r[:, j], None)):  # the model's load (model_load)
+                  (rows.ddq[:, j], None), (model_load(rows, r, j), None)):
         cols.append(_bin_indicators(v, by))
     if LEVEL_FINE and len(r) >= 10 * NOISE_FINE_BINS:  # a local or short-period structure in q (noise_model's)
         cols.append(_bin_indicators(rows.q[:, j], None, NOISE_FINE_BINS, uniform=True))

@@ -138,10 +138,12 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     """Held-out R² of the residual column ``j`` against ``q, dq, ddq, tau`` and ``q`` per direction;
     ``tau`` is the model's torque ``τ_measured − r`` (:func:`hiro.analyses.diagnosis.core.model_load`),
     not the measured one, whose noise is the residual's own."""
+    from hiro.analyses.diagnosis.core import model_load
+
     d = rows
     rf, rh = r[:nf, j], r[nf:, j]
     out = {}
-    load = d.tau[:, j] - r[:, j]  # the model's torque (core.model_load), not the measured one
+    load = model_load(d, r, j)  # the model's torque, not the measured one
     for name, x in (("q", d.q[:, j]), ("dq", d.dq[:, j]), ("ddq", d.ddq[:, j]), ("tau", load)):
         out[name] = _binned_r2(x[:nf], rf, x[nf:], rh)
     if nf >= 10 * N_FINE_BINS:
@@ -229,7 +231,7 @@ def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
                 n_eff_held: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
-    from hiro.analyses.diagnosis.core import _main_frequency
+    from hiro.analyses.diagnosis.core import _main_frequency, model_load
 
     out = []
     for j, name in enumerate(joints):
@@ -253,7 +255,7 @@ def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: lis
         if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
             continue
         corr = {}
-        load = rows.tau[nf:, j] - rh  # the model's torque (core.model_load)
+        load = model_load(rows, r_ext, j)[nf:]  # the model's torque, not the measured one
         for nm, x in (("q", rows.q[nf:, j]), ("dq", rows.dq[nf:, j]), ("ddq", rows.ddq[nf:, j]),
                       ("tau", load), ("|tau|", np.abs(load)), ("t", rows.t[nf:])):
             if np.std(x) > 0 and np.std(rh) > 0:
