@@ -47,8 +47,11 @@ def reference(D, F, lim, U, ls=False):
 
         def fun(f):
             return f @ f
+    # the least-squares objective is ~10² N² at an infeasible wrench: an ftol of 1e-14 asks for
+    # rounding error and SLSQP then stops with "positive directional derivative" depending on the
+    # BLAS's summation order (seen single-threaded); the comparison below is at 1e-3
     r = minimize(fun, np.zeros(3 * n), method="SLSQP", constraints=cons, bounds=bounds,
-                 options={"ftol": 1e-14, "maxiter": 500})
+                 options={"ftol": 1e-10 if ls else 1e-14, "maxiter": 500})
     assert r.success, r.message
     return r.x
 
