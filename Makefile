@@ -29,8 +29,11 @@ lint: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/hiro demo
 
+# The suite on JOBS pytest-xdist workers (the machine has 2 cores). One BLAS thread per worker:
+# two workers each running OpenBLAS's threads on 2 cores made single tests 2-5x slower (measured).
+JOBS ?= 2
 test: $(STAMP) browser lint
-	$(BIN)/python -m pytest -q
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -q -n $(JOBS)
 
 bench: $(STAMP)
 	$(BIN)/hiro bench all
