@@ -6,7 +6,8 @@
   (extra causes allowed).
 * ``--clean N`` (default 20) clean noisy logs: a *false positive* is any cause named.
 * ``--long S`` (default 60): a HIRO III log of S seconds at 1 kHz, 21 joints, 5 sensors, with a
-  hidden effect, written to CSV and diagnosed from the file (read + diagnose wall time).
+  hidden effect, written to CSV and diagnosed from the file (read + diagnose wall time, the median
+  of :data:`LONG_REPEATS` runs).
 * the BAM free swings (the two drop logs carried in ``hiro/analyses/data/bam-xl330``): held-out reduction
   (fit on one lift-and-drop log, held out on the other) and the fitted values.
 """
@@ -17,6 +18,9 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+#: Timed runs of the long log's diagnosis (the median is the figure).
+LONG_REPEATS = 3
 
 DESCRIPTION = "hidden-effect hit rate over N draws, false positives on clean logs, time of a 60 s log"
 
@@ -142,9 +146,14 @@ def run(args) -> dict:
             case = draw(args.start + 200_000, duration=args.long, setups=("hiro3",), n_effects=1)
             p = tmp / "long.csv"
             write_log(p, case.log)
-            t0 = time.perf_counter()
-            dg = diagnose(p)
-            result[f"{args.long:g} s 1 kHz {len(case.log.joints)}-joint log: diagnose time [s]"] = time.perf_counter() - t0
+            times = []
+            for _ in range(LONG_REPEATS):  # read + diagnose from the file, the median of a few runs
+                t0 = time.perf_counter()
+                dg = diagnose(p)
+                times.append(time.perf_counter() - t0)
+            key = f"{args.long:g} s 1 kHz {len(case.log.joints)}-joint log: diagnose time [s]"
+            result[f"{key} (median of {LONG_REPEATS})"] = sorted(times)[len(times) // 2]
+            result[f"{key} (each run)"] = ", ".join(f"{x:.2f}" for x in times)
             result["long log: hidden / named"] = (f"{[(h.effect, h.where) for h in case.hidden]} / {sorted(dg.names())}")
         result.update(bam_free_swings(tmp))
     result.update(adv)

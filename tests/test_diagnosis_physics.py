@@ -96,6 +96,36 @@ def test_regressor_matches_the_replay_by_finite_difference(contexts, effect):
     assert err < 0.05, (effect, c.where, err)
 
 
+
+def test_jacobian_memo_follows_the_kinematics(contexts):
+    """The remembered contact Jacobians (Replay.jacobians) are the skeleton's own: the same on a
+    second replay of the model, new ones when a joint moves (a length tolerance), and the memo
+    never hands out arrays a caller could change."""
+    from hiro.analyses.diagnosis.replay import Replay
+
+    setup, rp, rows, ctx = contexts["knife"]
+    q = rows.q
+    a = rp.jacobians(q)
+    b = Replay(setup, rp.sensors).jacobians(q)
+    fresh = rp._jacobians(q, None)
+    assert a.keys() == fresh.keys() and all(np.array_equal(a[s], fresh[s]) and np.array_equal(b[s], fresh[s])
+                                            for s in fresh)
+    with pytest.raises(ValueError):
+        a[next(iter(a))][0, 0, 0] = 1.0
+    jt = rp.skel.getJoint("index_j3")  # the index finger's second link 10 % longer
+    T = jt.getTransformFromParentBodyNode()
+    x = np.asarray(T.translation()).copy()
+    T.set_translation(x * 1.1)
+    jt.setTransformFromParentBodyNode(T)
+    try:
+        moved = rp.jacobians(q)
+        fresh = rp._jacobians(q, None)
+        assert all(np.array_equal(moved[s], fresh[s]) for s in fresh)
+        assert any(not np.allclose(moved[s], a[s]) for s in fresh)
+    finally:
+        T.set_translation(x)
+        jt.setTransformFromParentBodyNode(T)
+
 # ---- no regressor made of the signal it explains -------------------------------------------------
 
 def test_load_dependent_friction_uses_the_models_torque(contexts):

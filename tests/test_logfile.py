@@ -43,6 +43,17 @@ def test_round_trip(tmp_path):
         write_log(p, log, force=False)
 
 
+def test_finite_table_reads_exactly(tmp_path):
+    """A table of finite numbers only (the whole-table fast parse) reads the values written."""
+    ref = _log()
+    ref.tau["b"] = np.full(len(ref.t), 0.2)
+    log = read_log(write_log(tmp_path / "run.csv", ref))
+    for kind in ("q", "dq", "tau", "qd"):
+        for k, v in getattr(ref, kind).items():
+            np.testing.assert_allclose(getattr(log, kind)[k], v, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(log.fd["s"], ref.fd["s"])
+
+
 def _write(tmp_path, text, name="bad.csv"):
     p = tmp_path / name
     p.write_text(text)
@@ -63,6 +74,8 @@ def _write(tmp_path, text, name="bad.csv"):
         ("t,q:a,f:s:x,f:s:y\n0,1,0,0\n", ["f:s:z", "missing"]),
         ("t,q:a\n0,1\n0.1,abc\n", ["q:a", "row 2", "not a number"]),
         ("t,q:a\n0,1\n0.1,1,2\n", ["row 2", "fields"]),
+        ("t,q:a,q:b\n0,1,2,3\n0.1,1\n", ["row 1", "fields"]),  # the field counts balance over the file
+        ("t,q:a\n0,1\n0.1,1.5.3\n", ["q:a", "row 2", "not a number"]),
     ],
 )
 def test_bad_input_one_line(tmp_path, text, words):

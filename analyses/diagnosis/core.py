@@ -1007,8 +1007,11 @@ def _same_signature(c: Candidate, earlier: Candidate) -> bool:
 def _twin(c: Candidate, earlier: list[Candidate], twins: list) -> bool:
     """Whether ``c`` has the signature of an earlier candidate (:func:`_same_signature`); a twin of
     another effect is remembered in ``twins`` as ``(earlier, c)``, to be reported ``ambiguous``."""
+    if c.phi.shape[2] != 1:
+        return False
+    n_cols = len(c.cols)  # (a cheap filter first: ~1000 candidates against each other on 21 joints)
     for o in earlier:
-        if _same_signature(c, o):
+        if o.phi.shape[2] == 1 and len(o.cols) == n_cols and _same_signature(c, o):
             if o.effect != c.effect:
                 twins.append((o, c))
             return True
@@ -1596,7 +1599,24 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
              keep_series: bool = True, baseline: str | Path | None = None) -> Diagnosis:
     """Diagnose one log (see the module docstring). ``heldout``: a second log of the same set-up
     that is the held-out part (instead of the second half of ``log``). Raises
-    :class:`hiro.errors.HiroInputError` on bad input."""
+    :class:`hiro.errors.HiroInputError` on bad input.
+
+    Runs with one BLAS thread (:data:`BLAS_THREADS`): its linear algebra is thousands of small
+    least-squares problems (4000 × ~100), where OpenBLAS's threads cost more than they give (the
+    60 s HIRO III log of ``hiro bench diagnose``: 9.9 s with the default two threads on this
+    2-core machine, 6.7 s with one)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
+        return _diagnose(log, model, heldout=heldout, progress_on=progress_on, max_rows=max_rows,
+                         max_causes=max_causes, keep_series=keep_series, baseline=baseline)
+
+
+#: BLAS threads while :func:`diagnose` runs (restored after).
+BLAS_THREADS = 1
+
+
+def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_series, baseline) -> Diagnosis:
     from hiro.analyses.diagnosis.verdicts import verdicts
 
     t0 = time.perf_counter()

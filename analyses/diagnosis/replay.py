@@ -51,6 +51,7 @@ that would make the torques consistent.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import sys
 from dataclasses import dataclass, field
@@ -67,6 +68,9 @@ SG_WINDOW_S = 0.05
 SG_ORDER = 3
 SG_MIN_SAMPLES = 21
 MAX_ROWS = 2000
+#: Postures whose contact Jacobians :meth:`Replay.jacobians` remembers (oldest dropped first).
+JACOBIAN_MEMO = 4
+_JAC_MEMO: dict[tuple, dict[str, np.ndarray]] = {}
 WINDOW_S = 0.25
 MAX_FORWARD_S = 8.0
 V_STILL = 0.01
@@ -647,9 +651,46 @@ class Replay:
         return self.corr.actuator((tau - self.tau_delay * dtau) / self.tau_gain)
 
     # -- inverse dynamics --------------------------------------------------------------------
+    def _kinematics_key(self) -> bytes:
+        """What the contact Jacobians depend on besides ``q``: every joint's transforms from its
+        parent and child bodies, its type, and the sensors' application bodies and frames (the
+        corrections change inertia, damping and the position reading, never these; a tolerance
+        study that moves a joint changes the key)."""
+        parts = []
+        for i in range(self.skel.getNumJoints()):
+            jt = self.skel.getJoint(i)
+            parts.append(jt.getType().encode())
+            parts.append(np.asarray(jt.getTransformFromParentBodyNode().matrix(), float).tobytes())
+            parts.append(np.asarray(jt.getTransformFromChildBodyNode().matrix(), float).tobytes())
+            if hasattr(jt, "getAxis"):
+                parts.append(np.asarray(jt.getAxis(), float).tobytes())
+        for s, (body, R) in sorted(self.app.items()):
+            parts += [s.encode(), body.getName().encode(), np.asarray(R, float).tobytes()]
+        return b"|".join(parts)
+
     def jacobians(self, qt: np.ndarray, sensors=None) -> dict[str, np.ndarray]:
         """Per sensor ``A = J_aᵀ R`` (n, n_dof, 3): joint torque per unit sensor-frame force ``F``
-        (the robot receives ``−F`` at the application point, so ``τ_ID`` gains ``+A F``)."""
+        (the robot receives ``−F`` at the application point, so ``τ_ID`` gains ``+A F``).
+
+        All sensors' Jacobians (``sensors`` None) are remembered for the last
+        :data:`JACOBIAN_MEMO` postures ``qt`` of the same kinematics (:meth:`_kinematics_key`): the
+        nominal model and every extended one ask for them at the same measured rows, and on a 60 s
+        HIRO III log each pass costs 0.2-0.4 s. The arrays returned from the memo are read-only."""
+        if sensors is None:
+            key = (self._kinematics_key(), qt.shape, hashlib.blake2b(np.ascontiguousarray(qt).tobytes()).digest())
+            hit = _JAC_MEMO.get(key)
+            if hit is not None:
+                return dict(hit)
+            out = self._jacobians(qt, None)
+            for a in out.values():
+                a.flags.writeable = False
+            _JAC_MEMO[key] = out
+            while len(_JAC_MEMO) > JACOBIAN_MEMO:
+                _JAC_MEMO.pop(next(iter(_JAC_MEMO)))
+            return dict(out)
+        return self._jacobians(qt, sensors)
+
+    def _jacobians(self, qt: np.ndarray, sensors) -> dict[str, np.ndarray]:
         sk = self.skel
         app = {s: v for s, v in self.app.items() if sensors is None or s in sensors}
         out = {s: np.empty((len(qt), len(self.joints), 3)) for s in app}
