@@ -265,6 +265,51 @@ def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
 
 
+
+def test_carry_of_a_right_law_is_one_and_of_a_law_that_overfits_less():
+    """κ (core._carry): the held-out residual takes a right law's contribution whole (κ ≈ 1 within
+    a few of its stated spreads, white and coloured noise); a law fitted twice the size of what the
+    held-out rows hold takes none of it (κ = 0 up to noise), and not_carried names only that one."""
+    from hiro.analyses.diagnosis.core import Cause, _carry, not_carried
+
+    rng = np.random.default_rng(11)
+    n = 4000
+    t = np.linspace(0, 4, n)
+    sigma = np.array([0.02])
+    c = 0.04 * np.sin(2 * np.pi * 0.7 * t)[:, None]  # SNR 1.4
+    for coloured in (False, True):
+        noise = rng.normal(size=(n, 1))
+        if coloured:
+            noise = lfilter([1.0], [1.0, -0.95], noise, axis=0)
+            noise *= 1.0 / np.std(noise)
+        noise *= sigma
+        ne = np.array([n / 2 * (0.05 / 1.95 if coloured else 1.0)])
+        k, sd = _carry(c + noise, noise, c, [0], n // 2, sigma, ne)
+        assert abs(k - 1) < 4 * sd and sd < 0.5, (coloured, k, sd)
+        k2, sd2 = _carry(c + noise, noise - c, 2 * c, [0], n // 2, sigma, ne)
+        assert abs(k2) < 4 * sd2, (coloured, k2, sd2)
+    right = Cause("viscous_friction", "j", {}, {"carry": k, "carry_sd": sd})
+    wrong = Cause("time_delay", "j", {}, {"carry": k2, "carry_sd": sd2})
+    assert not_carried([right, wrong]) == [wrong]
+
+
+def test_a_law_that_does_not_carry_becomes_unexplained():
+    """An outside-vocabulary Dahl hysteresis on a HIRO finger joint (adversarial seed 412430) that a
+    time delay fitted on the fit rows (held-out reduction 5 %, κ = 0.20): no cause, the joint
+    ``unexplained`` with the law that was tried."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+
+    seed = draw_seed(412430)
+    print(f"not-carried seed {seed}")
+    case = draw_adversarial(seed, duration=6.0)
+    d = diagnose(case.log, keep_series=False)
+    sc = score_adversarial(case, d)
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 412430:
+        u = {x["where"]: x for x in d.unexplained}["thumb_j1"]
+        assert [x["effect"] for x in u["not_carried_by"]] == ["time_delay"], u
+        assert u["not_carried_by"][0]["carry"] < 0.5 and not d.causes, (u, d.names())
+
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own
     map); θ = 0.5 loses half of the command beyond L; none: the command itself."""

@@ -960,7 +960,33 @@ def _final_evidence(fitter: _Fitter, ctx: Context, chosen: list[Cause], r: np.nd
         c.evidence.update({k: float(v) for k, v in st.items()})
         contrib = fitter.contribution(c.cand, c.theta, n_dof)
         c.evidence["snr"] = _snr(contrib[:nf], sigma)
+        c.evidence["carry"], c.evidence["carry_sd"] = _carry(without, cur, contrib, c.cand.cols, nf, sigma,
+                                                             None if fitter.ne is None else fitter.ne[1])
         c.visible = visible_columns(contrib[:nf], sigma)
+
+
+def _carry(without: np.ndarray, cur: np.ndarray, contrib: np.ndarray, cols, nf: int, sigma: np.ndarray,
+           n_eff_held: np.ndarray | None = None) -> tuple[float, float]:
+    """How much of a cause's contribution ``c = Φθ`` (fitted on the fit rows) the held-out residual
+    takes, and the spread of that figure under noise alone:
+
+    .. math::  κ = Σ_j w_j (‖r_{without,j}‖² − ‖r_{with,j}‖²) / Σ_j w_j ‖c_j‖²,
+               sd(κ) = 2 \\sqrt{Σ_j w_j ‖c_j‖² n_h / n_{eff,j}} / Σ_j w_j ‖c_j‖²
+
+    on the held-out rows of its joints, ``w_j = 1/σ_j²``. A right cause gives κ ≈ 1
+    (``r_without = c + noise``: the excess is ``2 c·noise``, whose variance gives sd(κ), widened by
+    ``n_h / n_eff`` for coloured noise); a regressor that fits part of a different effect on the
+    fit rows, and less of it on the held-out ones, gives less. Returns ``(κ, sd(κ))``."""
+    cols = np.asarray(cols, int)
+    w = 1.0 / sigma[cols] ** 2
+    ho_w, ho_c, ch = without[nf:][:, cols], cur[nf:][:, cols], contrib[nf:][:, cols]
+    e = w * np.sum(ch * ch, axis=0)
+    den = float(np.sum(e))
+    if den <= 0 or len(ch) == 0:
+        return float("nan"), float("nan")
+    infl = np.ones(len(cols)) if n_eff_held is None else len(ch) / np.maximum(n_eff_held[cols], 1.0)
+    kappa = float(np.sum(w * (np.sum(ho_w * ho_w, axis=0) - np.sum(ho_c * ho_c, axis=0)))) / den
+    return kappa, float(2.0 * math.sqrt(float(np.sum(e * infl))) / den)
 
 
 def select_causes(ctx: Context, cands: list[Candidate], r: np.ndarray, nf: int, sigma: np.ndarray,
@@ -1443,6 +1469,11 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     from hiro.analyses.diagnosis.verdicts import partial_causes
 
     n_dof = len(nominal.joints)
+    gone = [] if data.passive else not_carried(causes)
+    for c in gone:
+        progress(f"{c.effect} at {c.where} moved to an unexplained residual: its fit does not carry to the "
+                 f"held-out rows (κ = {c.evidence['carry']:.2f})", progress_on)
+    causes = [c for c in causes if c not in gone]
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
     r_ext = stick_residual(extended.residual(rows), held or {}, causes, nominal.joints)
@@ -1471,7 +1502,72 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
                      for c in drop if c.where == u["where"]]
             if tried:
                 u["partly_fitted_by"] = tried
+    if gone:
+        unexpl = unexpl + _not_carried_entries(gone, rows, r_ext, nf, sigma_u, nominal.joints, ne_u, unexpl)
     return causes, extended, r_ext, unexpl
+
+
+#: A named cause whose held-out residual takes less than this share of its contribution
+#: (``carry`` κ, :func:`_carry`) ...
+CARRY_MIN = 0.5
+#: ... by at least this many of κ's noise spreads below 1, is not named: its law fitted part of
+#: something else on the fit rows (see :func:`not_carried`).
+CARRY_Z = 3.0
+
+
+def not_carried(causes: list[Cause]) -> list[Cause]:
+    """The causes whose fit does not carry to the held-out rows: ``κ <`` :data:`CARRY_MIN` and
+    ``(1 − κ) / sd(κ) ≥`` :data:`CARRY_Z` (:func:`_carry`). A right law's contribution is taken
+    whole by the held-out residual (κ ≈ 1; over 100 adversarial draws of seed 412400 every right
+    cause had κ ≥ 0.64); a law that fits a part of an effect outside the vocabulary on the fit rows
+    (a Dahl hysteresis named as a time delay, κ = 0.20, or as a position-dependent torque, 0.34)
+    predicts more on the held-out rows than is there. Such a joint is reported ``unexplained``
+    with the law that was tried (``not_carried_by``).
+
+    Only a cause alone on its joints is judged: beside another cause on a joint, the others refitted
+    without it take part of its signal, and κ is low for a right law (seed 731263: a mass error
+    beside a torque offset on the pendulum, κ = 0.49 at a held-out reduction of 64 %)."""
+    out = []
+    for c in causes:
+        cols = {int(j) for j in c.cand.cols} if c.cand is not None else set()
+        if any(o is not c and o.cand is not None and cols & {int(j) for j in o.cand.cols} for o in causes):
+            continue
+        k, sd = c.evidence.get("carry"), c.evidence.get("carry_sd")
+        if k is None or sd is None or not (math.isfinite(k) and math.isfinite(sd)) or sd <= 0:
+            continue
+        if k < CARRY_MIN and (1.0 - k) / sd >= CARRY_Z:
+            out.append(c)
+    return out
+
+
+def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray,
+                         joints: list[str], ne_held, unexpl: list[dict]) -> list[dict]:
+    """The ``unexplained`` entries of the joints where a law did not carry (:func:`not_carried`),
+    those not already in ``unexpl`` (whose entries get ``not_carried_by`` in place), with the law
+    that was tried (``not_carried_by``)."""
+    from hiro.analyses.diagnosis.verdicts import unexplained_entry
+
+    have = {u["where"]: u for u in unexpl}
+    out: dict[str, dict] = {}
+    for c in gone:
+        idx = [int(i) for i in (c.visible if c.visible is not None and len(c.visible) else c.cand.cols)]
+        tried = {"effect": c.effect, "where": c.where, "carry": c.evidence["carry"],
+                 "carry_sd": c.evidence["carry_sd"], "heldout_reduction": c.evidence.get("heldout_reduction")}
+        for j in idx:
+            name = joints[j]
+            if name in have:  # already unexplained without the law: say which law was tried there
+                have[name].setdefault("not_carried_by", []).append(tried)
+                continue
+            if name not in out:
+                note = (f"{c.effect} fitted here on the fit rows, but the held-out residual takes only "
+                        f"{100 * c.evidence['carry']:.0f} % of what it predicts there: a structure that no "
+                        f"candidate effect describes")
+                e = unexplained_entry(rows, r_ext, nf, sigma, j, name, ne_held, note=note)
+                if e is None:
+                    continue
+                out[name] = e
+            out[name].setdefault("not_carried_by", []).append(tried)
+    return list(out.values())
 
 
 def _still_named(ambiguous: list[dict], causes: list[Cause]) -> list[dict]:

@@ -231,48 +231,59 @@ def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
                 n_eff_held: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
-    from hiro.analyses.diagnosis.core import _main_frequency, model_load
-
     out = []
     for j, name in enumerate(joints):
-        rh = r_ext[nf:, j]
-        if len(rh) < 20:
-            continue
-        size = float(np.sqrt(np.mean(rh ** 2)))
-        ratio = size / float(sigma[j])
-        ratio_fit = float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j])
-        if ratio < STRUCTURED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
-            continue
-        st = structure_r2(rows, r_ext, nf, j)
-        n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
-        best = max(st, key=lambda k: st[k][0])
-        r2, nb = st[best]
-        # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
-        # structured: the held-out R² is well above chance, and either the residual is
-        # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
-        structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
-                      and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
-        if not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
-            continue
-        corr = {}
-        load = model_load(rows, r_ext, j)[nf:]  # the model's torque, not the measured one
-        for nm, x in (("q", rows.q[nf:, j]), ("dq", rows.dq[nf:, j]), ("ddq", rows.ddq[nf:, j]),
-                      ("tau", load), ("|tau|", np.abs(load)), ("t", rows.t[nf:])):
-            if np.std(x) > 0 and np.std(rh) > 0:
-                corr[nm] = round(float(np.corrcoef(x, rh)[0, 1]), 3)
-        out.append({"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
-                    "ratio": ratio, "ratio_fit_rows": ratio_fit, "structure": {k: round(v[0], 3) for k, v in st.items()},
-                    "correlation": corr, "strongest": best if structured else
-                    max(corr, key=lambda k: abs(corr[k]), default="-"), "heldout_r2": r2,
-                    "main_frequency_hz": _main_frequency(rows.t[nf:], rh),
-                    "note": (f"the residual left by the named causes is {ratio:.1f} x the noise and a function "
-                             f"of {best} predicts {100 * r2:.0f} % of it on held-out rows" if structured else
-                             f"the residual left by the named causes is {max(ratio, ratio_fit):.1f} x the noise on the "
-                             f"{'held-out' if ratio >= ratio_fit else 'fit'} rows and does not repeat on the "
-                             f"{'fit' if ratio >= ratio_fit else 'held-out'} rows (it shows where one part goes "
-                             f"beyond the other)")
-                            + "; no candidate effect explains it"})
+        e = unexplained_entry(rows, r_ext, nf, sigma, j, name, n_eff_held)
+        if e is not None:
+            out.append(e)
     return out
+
+
+def unexplained_entry(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, j: int, name: str,
+                      n_eff_held: np.ndarray | None = None, *, note: str | None = None) -> dict | None:
+    """Joint ``j``'s ``unexplained`` entry of the residual ``r_ext`` (n, n_dof) [N·m], or None when
+    the residual there is noise (module docstring). ``note``: the entry whatever the thresholds,
+    with this reason (a named law that did not carry to the held-out rows,
+    :func:`hiro.analyses.diagnosis.core.not_carried`)."""
+    from hiro.analyses.diagnosis.core import _main_frequency, model_load
+
+    rh = r_ext[nf:, j]
+    if len(rh) < 20:
+        return None
+    size = float(np.sqrt(np.mean(rh ** 2)))
+    ratio = size / float(sigma[j])
+    ratio_fit = float(np.sqrt(np.mean(r_ext[:nf, j] ** 2))) / float(sigma[j])
+    if note is None and ratio < STRUCTURED_RATIO and ratio_fit < UNEXPLAINED_STRONG:
+        return None
+    st = structure_r2(rows, r_ext, nf, j)
+    n_eff = float(n_eff_held[j]) if n_eff_held is not None else float(len(rh))
+    best = max(st, key=lambda k: st[k][0])
+    r2, nb = st[best]
+    # out of sample, chance gives R² < 0 with a spread of about √(2 bins)/n_eff
+    # structured: the held-out R² is well above chance, and either the residual is
+    # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
+    structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
+                  and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
+    if note is None and not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
+        return None
+    corr = {}
+    load = model_load(rows, r_ext, j)[nf:]  # the model's torque, not the measured one
+    for nm, x in (("q", rows.q[nf:, j]), ("dq", rows.dq[nf:, j]), ("ddq", rows.ddq[nf:, j]),
+                  ("tau", load), ("|tau|", np.abs(load)), ("t", rows.t[nf:])):
+        if np.std(x) > 0 and np.std(rh) > 0:
+            corr[nm] = round(float(np.corrcoef(x, rh)[0, 1]), 3)
+    if note is None:
+        note = (f"the residual left by the named causes is {ratio:.1f} x the noise and a function "
+                f"of {best} predicts {100 * r2:.0f} % of it on held-out rows" if structured else
+                f"the residual left by the named causes is {max(ratio, ratio_fit):.1f} x the noise on the "
+                f"{'held-out' if ratio >= ratio_fit else 'fit'} rows and does not repeat on the "
+                f"{'fit' if ratio >= ratio_fit else 'held-out'} rows (it shows where one part goes "
+                f"beyond the other)") + "; no candidate effect explains it"
+    return {"where": name, "signal": "tau", "unit": "N m", "heldout_rms": size, "noise": float(sigma[j]),
+            "ratio": ratio, "ratio_fit_rows": ratio_fit, "structure": {k: round(v[0], 3) for k, v in st.items()},
+            "correlation": corr, "strongest": best if structured else
+            max(corr, key=lambda k: abs(corr[k]), default="-"), "heldout_r2": r2,
+            "main_frequency_hz": _main_frequency(rows.t[nf:], rh), "note": note}
 
 
 #: A cause on a joint left ``unexplained`` that cuts that joint's held-out residual by less than
