@@ -245,10 +245,11 @@ def test_torque_saturation_is_named_with_its_limit():
     assert not d.unexplained, (s, d.unexplained)
 
 
-@pytest.mark.parametrize("effect", ["periodic_disturbance", "detent"])
+@pytest.mark.parametrize("effect", ["periodic_disturbance", "detent", "hysteresis_friction"])
 def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
     """Effects no law of the vocabulary draws (a torque periodic in time, a detent narrower than the
-    cogging series): ``unexplained`` at the servo with the structure that shows them, no cause."""
+    cogging series, Dahl's pre-sliding friction): ``unexplained`` at the servo with the structure
+    that shows them, no cause."""
     seed = draw_seed(800000)
     print(f"outside-vocabulary seed {seed}")
     s, case = _first_draw(seed, effect, outside=True)
@@ -260,8 +261,10 @@ def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
     if effect == "periodic_disturbance":
         assert u["strongest"] == "t (periodic)", (s, u)
         assert u["main_frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.6), (s, u)
-    else:
+    elif effect == "detent":
         assert u["structure"]["q (fine bins)"] > 0.3, (s, u)
+    else:  # a function of the travel since the last reversal, not of q per direction
+        assert u["structure"]["q since reversal"] > max(0.3, u["structure"]["q per direction"]), (s, u)
     assert "unexplained" in d.verdicts and d.to_json()["unexplained"] == d.unexplained
 
 
@@ -309,6 +312,59 @@ def test_a_law_that_does_not_carry_becomes_unexplained():
         u = {x["where"]: x for x in d.unexplained}["thumb_j1"]
         assert [x["effect"] for x in u["not_carried_by"]] == ["time_delay"], u
         assert u["not_carried_by"][0]["carry"] < 0.5 and not d.causes, (u, d.names())
+
+
+def test_distance_since_reversal_and_the_probe_on_noise():
+    """since_reversal on a triangle wave is the travel since the last turning point; the reversal
+    probe finds a Dahl-like friction in coloured noise and nothing in the noise alone (10 seeds)."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.reversal import reversal_probe, reversal_regressor, since_reversal
+
+    dt = 1e-3
+    t = np.arange(0, 6, dt)
+    q = 0.5 * (2 / np.pi) * np.arcsin(np.sin(2 * np.pi * 0.5 * t))  # ±0.5 rad, turning every second
+    dq = np.gradient(q, dt)
+    u, up = since_reversal(t, q, dq, t)
+    k = np.searchsorted(t, 2.25)  # 0.75 s (at 1 rad/s) after the turning point at t = 1.5 s (q = −0.5), upwards
+    assert up[k] == 1 and u[k] == pytest.approx(0.75, abs=0.01)
+    k = np.searchsorted(t, 1.4)  # downwards since t = 0.5 s (q = +0.5)
+    assert up[k] == 0 and u[k] == pytest.approx(0.9, abs=0.01)
+    idx = np.arange(0, len(t), 3)
+    fit = idx[(t[idx] % 2.0) < 1.0]  # interleaved blocks, both directions in each part
+    held = idx[(t[idx] % 2.0) >= 1.0]
+    order = np.concatenate([fit, held])
+    rows = SimpleNamespace(t=t[order], full_t=t, full_q=q[:, None], full_dq=dq[:, None])
+    nf = len(fit)
+    sigma = np.array([0.01])
+    rng = np.random.default_rng(5)
+    found = []
+    for seed in range(10):
+        noise = lfilter([1.0], [1.0, -0.97], rng.normal(size=len(t)))
+        noise *= 0.01 / np.std(noise)
+        ne = (np.array([nf * 0.03 / 1.97]), np.array([(len(order) - nf) * 0.03 / 1.97]))
+        assert reversal_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
+        dahl = 0.03 * reversal_regressor(u, up, 0.1)
+        found.append(reversal_probe(rows, (dahl + noise)[order][:, None], nf, 0, sigma, ne))
+    assert all(p is not None and p["amplitude"] == pytest.approx(0.03, rel=0.3) for p in found), found
+
+
+def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe():
+    """Dahl friction on the pendulum (adversarial seed 412463: F_c 0.014 N·m, 2.6 x the noise, 10-20
+    effective held-out samples) that nothing named and no binned structure showed above chance: the
+    reversal probe makes the servo ``unexplained``, its friction within a factor 2 of F_c."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+
+    seed = draw_seed(412463)
+    print(f"hysteresis seed {seed}")
+    case = draw_adversarial(seed, duration=6.0)
+    d = diagnose(case.log, keep_series=False)
+    sc = score_adversarial(case, d)
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 412463:
+        u = {x["where"]: x for x in d.unexplained}["servo"]
+        p = u["reversal_probe"]
+        assert 0.5 < p["amplitude"] / case.hidden[0].params["F_c"] < 2.0, (p, case.hidden)
 
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own

@@ -1456,7 +1456,7 @@ def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candid
 
 
 def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause], rows, nf: int, sigma: np.ndarray,
-                          ne, progress_on: bool, held: dict | None = None):
+                          ne, progress_on: bool, held: dict | None = None, r_sel: np.ndarray | None = None):
     """The extended model's residual and the ``unexplained`` verdicts (:func:`verdicts.unexplained`).
 
     The noise scale ``sigma`` (n_dof,) [N·m] is the one with a short-period ripple in q removed when
@@ -1473,6 +1473,12 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     for c in gone:
         progress(f"{c.effect} at {c.where} moved to an unexplained residual: its fit does not carry to the "
                  f"held-out rows (κ = {c.evidence['carry']:.2f})", progress_on)
+    if not data.passive and r_sel is not None:
+        for c, p in _beaten_by_reversal(causes, rows, r_sel, nf, sigma, ne, gone):
+            c.evidence["beaten_by_reversal_probe"] = p
+            gone.append(c)
+            progress(f"{c.effect} at {c.where} moved to an unexplained residual: a friction with memory of its "
+                     f"last reversal (outside the vocabulary) describes it better on the held-out rows", progress_on)
     causes = [c for c in causes if c not in gone]
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
@@ -1504,7 +1510,67 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
                 u["partly_fitted_by"] = tried
     if gone:
         unexpl = unexpl + _not_carried_entries(gone, rows, r_ext, nf, sigma_u, nominal.joints, ne_u, unexpl)
+    if not data.passive:
+        unexpl = unexpl + _reversal_entries(rows, r_ext, nf, sigma, ne, sigma_u, ne_u, nominal.joints, unexpl)
     return causes, extended, r_ext, unexpl
+
+
+def _alone(c: Cause, causes: list[Cause]) -> bool:
+    """Whether no other cause acts on a joint column of ``c``."""
+    cols = {int(j) for j in c.cand.cols} if c.cand is not None else set()
+    return not any(o is not c and o.cand is not None and cols & {int(j) for j in o.cand.cols} for o in causes)
+
+
+def _beaten_by_reversal(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
+                        skip: list[Cause]) -> list[tuple[Cause, dict]]:
+    """The one-joint causes, alone on their joint, that the reversal probe
+    (:func:`hiro.analyses.diagnosis.reversal.reversal_probe`, outside the vocabulary) beats on the
+    held-out rows of the residual ``r`` (n, n_dof) [N·m] without them by more than
+    :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS: the law named fits a part of
+    a friction with memory (a Dahl hysteresis named as a position-dependent torque: held-out
+    reduction 0.31 against the probe's 0.45). Returns ``[(cause, probe)]``."""
+    from hiro.analyses.diagnosis.reversal import reversal_probe
+    from hiro.analyses.diagnosis.verdicts import AMBIGUOUS_HELDOUT
+
+    out = []
+    for c in causes:
+        if c in skip or c.cand is None or len(c.cand.cols) != 1 or not _alone(c, causes):
+            continue
+        j = int(c.cand.cols[0])
+        red = c.evidence.get("heldout_reduction")
+        p = reversal_probe(rows, r, nf, j, sigma, ne)
+        if red is None or p is None:
+            continue
+        if 1.0 - p["heldout_reduction"] < (1.0 - AMBIGUOUS_HELDOUT) * (1.0 - red):
+            out.append((c, p))
+    return out
+
+
+def _reversal_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigma_u: np.ndarray, ne_u,
+                      joints: list[str], unexpl: list[dict]) -> list[dict]:
+    """``unexplained`` entries where a friction with a memory of its last reversal explains the
+    residual the named causes leave (:func:`hiro.analyses.diagnosis.reversal.reversal_probe`, at the
+    selection's scale ``sigma`` and sizes ``ne``), on the joints not already in ``unexpl``; each
+    with the probe's fit (``reversal_probe``)."""
+    from hiro.analyses.diagnosis.reversal import reversal_probe
+    from hiro.analyses.diagnosis.verdicts import unexplained_entry
+
+    have = {u["where"] for u in unexpl}
+    out = []
+    for j, name in enumerate(joints):
+        if name in have or rms(r_ext[:nf, j]) < MIN_SNR * sigma[j]:
+            continue
+        p = reversal_probe(rows, r_ext, nf, j, sigma, ne)
+        if p is None:
+            continue
+        note = (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
+                f"F = {p['amplitude']:.3g} N m, a hysteresis) takes {100 * p['heldout_reduction']:.0f} % of the "
+                f"held-out residual; no candidate effect describes it")
+        e = unexplained_entry(rows, r_ext, nf, sigma_u, j, name, ne_u, note=note)
+        if e is not None:
+            e["reversal_probe"] = p
+            out.append(e)
+    return out
 
 
 #: A named cause whose held-out residual takes less than this share of its contribution
@@ -1529,8 +1595,7 @@ def not_carried(causes: list[Cause]) -> list[Cause]:
     beside a torque offset on the pendulum, κ = 0.49 at a held-out reduction of 64 %)."""
     out = []
     for c in causes:
-        cols = {int(j) for j in c.cand.cols} if c.cand is not None else set()
-        if any(o is not c and o.cand is not None and cols & {int(j) for j in o.cand.cols} for o in causes):
+        if not _alone(c, causes):
             continue
         k, sd = c.evidence.get("carry"), c.evidence.get("carry_sd")
         if k is None or sd is None or not (math.isfinite(k) and math.isfinite(sd)) or sd <= 0:
@@ -1542,31 +1607,40 @@ def not_carried(causes: list[Cause]) -> list[Cause]:
 
 def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray,
                          joints: list[str], ne_held, unexpl: list[dict]) -> list[dict]:
-    """The ``unexplained`` entries of the joints where a law did not carry (:func:`not_carried`),
-    those not already in ``unexpl`` (whose entries get ``not_carried_by`` in place), with the law
-    that was tried (``not_carried_by``)."""
+    """The ``unexplained`` entries of the joints of the causes moved out of the answer, those not
+    already in ``unexpl`` (whose entries are annotated in place): a law whose fit did not carry
+    (:func:`not_carried`: ``not_carried_by``, with κ) or that the reversal probe describes better
+    (:func:`_beaten_by_reversal`: ``partly_fitted_by``, with ``reversal_probe``)."""
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
 
     have = {u["where"]: u for u in unexpl}
     out: dict[str, dict] = {}
     for c in gone:
         idx = [int(i) for i in (c.visible if c.visible is not None and len(c.visible) else c.cand.cols)]
-        tried = {"effect": c.effect, "where": c.where, "carry": c.evidence["carry"],
-                 "carry_sd": c.evidence["carry_sd"], "heldout_reduction": c.evidence.get("heldout_reduction")}
+        probe = c.evidence.get("beaten_by_reversal_probe")
+        red = c.evidence.get("heldout_reduction")
+        if probe is None:
+            key, tried = "not_carried_by", {"effect": c.effect, "where": c.where, "carry": c.evidence["carry"],
+                                            "carry_sd": c.evidence["carry_sd"], "heldout_reduction": red}
+            note = (f"{c.effect} fitted here on the fit rows, but the held-out residual takes only "
+                    f"{100 * c.evidence['carry']:.0f} % of what it predicts there: a structure that no "
+                    f"candidate effect describes")
+        else:
+            key, tried = "partly_fitted_by", {"effect": c.effect, "where": c.where, "heldout_reduction": red}
+            note = (f"a friction that remembers its last reversal (F = {probe['amplitude']:.3g} N m over "
+                    f"{probe['u_c']:.3g} rad of travel, a hysteresis) takes {100 * probe['heldout_reduction']:.0f} % "
+                    f"of the held-out residual, {c.effect} {100 * red:.0f} %; no candidate effect describes it")
         for j in idx:
             name = joints[j]
-            if name in have:  # already unexplained without the law: say which law was tried there
-                have[name].setdefault("not_carried_by", []).append(tried)
-                continue
-            if name not in out:
-                note = (f"{c.effect} fitted here on the fit rows, but the held-out residual takes only "
-                        f"{100 * c.evidence['carry']:.0f} % of what it predicts there: a structure that no "
-                        f"candidate effect describes")
+            e = have.get(name) or out.get(name)
+            if e is None:
                 e = unexplained_entry(rows, r_ext, nf, sigma, j, name, ne_held, note=note)
                 if e is None:
                     continue
                 out[name] = e
-            out[name].setdefault("not_carried_by", []).append(tried)
+            e.setdefault(key, []).append(tried)
+            if probe is not None:
+                e.setdefault("reversal_probe", probe)
     return list(out.values())
 
 
@@ -1757,7 +1831,7 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
                                           max_causes, progress_on)
     ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
-                                                            progress_on, held)
+                                                            progress_on, held, r_sel)
     ambiguous = _still_named(ambiguous, causes)
     stick_notes(unexpl, held_still)
     # ---- replays and gain

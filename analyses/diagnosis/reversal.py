@@ -1,0 +1,96 @@
+"""A friction with a memory of its last reversal: the probe of the ``unexplained`` verdict for it.
+
+Dahl's pre-sliding friction (a hysteresis: ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)``) is outside the
+vocabulary (:mod:`hiro.analyses.diagnosis.adversarial` draws it outside): after a reversal the
+friction goes from ``−F_c`` to ``+F_c`` over a distance ``q_c = F_c/σ₀`` of travel, not at the
+sign change of q̇. No law of the vocabulary has that memory; a spring about the last reversal or a
+time delay fits a part of it, or nothing is named and the residual, 2.5-3 times the noise on the
+pendulum with 10-20 effective held-out samples of coloured noise, is below what a binned structure
+can show above chance. The probe is one law with two parameters, fitted like a candidate and held
+to the same bar (:func:`hiro.analyses.diagnosis.core._eligible`, SNR ≥ ``MIN_SNR``), whose result
+is never named as a cause: it makes the joint ``unexplained`` with that structure.
+
+.. math::  g(u, s) = s \\, (1 − 2 e^{−u/u_c}),   r ≈ θ g,   θ > 0 [N·m]
+
+``u = |q − q_r|`` [rad] the distance since the last reversal ``q_r`` (:func:`since_reversal`),
+``s = ±1`` the direction, ``u_c`` on the grid :data:`U_C_FRACTIONS` of the joint's range (the
+smallest is near a Coulomb friction, which the vocabulary names: a probe that passes beside a named
+Coulomb friction says that its sign change is not sharp).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: The probe's transition distances ``u_c`` as fractions of the joint's range of motion.
+U_C_FRACTIONS = (0.02, 0.05, 0.1, 0.2, 0.35)
+
+
+def since_reversal(full_t: np.ndarray, full_q: np.ndarray, full_dq: np.ndarray, t: np.ndarray,
+                   v_still: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """At the times ``t`` (n,) [s]: the distance ``|q − q_r|`` [rad] travelled since the last
+    reversal of the motion ``q_r`` and the direction (1 for q̇ > 0), from the whole series
+    ``full_t, full_q, full_dq`` (m,). A reversal is a change of the sign of q̇ beyond ``v_still``
+    (:data:`hiro.analyses.diagnosis.replay.V_STILL`; below it the last direction holds).
+
+    The structure of a friction with a memory of its last reversal (Dahl's pre-sliding friction,
+    a hysteresis, outside the vocabulary): its torque is a function of this distance per direction,
+    which neither q nor q̇ per direction gives (held-out R² 0.55-0.74 on three pendulum draws
+    whose Dahl friction nothing named, −0.43 to 0.05 for q per direction)."""
+    from hiro.analyses.diagnosis.replay import V_STILL
+
+    v = V_STILL if v_still is None else v_still
+    m = len(full_t)
+    sgn = np.where(full_dq >= v, 1, np.where(full_dq <= -v, -1, 0))
+    idx = np.maximum.accumulate(np.where(sgn != 0, np.arange(m), -1))
+    first = int(np.argmax(sgn != 0)) if np.any(sgn != 0) else 0
+    held = sgn[np.where(idx >= 0, idx, first)]  # the last direction beyond v_still
+    start = np.zeros(m, int)
+    change = np.flatnonzero(np.diff(held) != 0) + 1
+    start[change] = change
+    start = np.maximum.accumulate(start)
+    k = np.clip(np.searchsorted(full_t, t), 0, m - 1)
+    return np.abs(full_q[k] - full_q[start[k]]), (held[k] > 0).astype(int)
+
+
+def reversal_regressor(u: np.ndarray, up: np.ndarray, u_c: float) -> np.ndarray:
+    """``g(u, s)`` of the module docstring (n,): ``u`` [rad], ``up`` 1 for q̇ > 0, ``u_c`` [rad]."""
+    return (2.0 * up - 1.0) * (1.0 - 2.0 * np.exp(-u / u_c))
+
+
+def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+    """The probe on joint ``j``'s residual ``r`` (n, n_dof) [N·m] (fit rows first, ``nf`` of them):
+    ``{"u_c", "amplitude", "snr", "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` when it
+    passes a candidate's bar, else None. ``sigma`` (n_dof,) [N·m] the noise scale, ``ne`` the
+    effective sample sizes ``(fit, held)`` (n_dof,) each (the selection's)."""
+    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
+
+    if len(rows.full_t) < 2 or len(rows.full_q) != len(rows.full_t):
+        return None
+    span = float(np.ptp(rows.full_q[:, j]))
+    if span <= 0 or nf < 10 or len(r) - nf < 10:
+        return None
+    u, up = since_reversal(rows.full_t, rows.full_q[:, j], rows.full_dq[:, j], rows.t)
+    y = r[:, j]
+    best = None
+    for f in U_C_FRACTIONS:
+        g = reversal_regressor(u, up, f * span)
+        den = float(g[:nf] @ g[:nf])
+        if den <= 0:
+            continue
+        th = float(g[:nf] @ y[:nf]) / den
+        if th <= 0:
+            continue  # a friction opposes the motion
+        rss = float(np.sum((y[:nf] - th * g[:nf]) ** 2))
+        if best is None or rss < best[0]:
+            best = (rss, f * span, th, g)
+    if best is None:
+        return None
+    _, u_c, th, g = best
+    contrib = th * g
+    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
+    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 2, sizes)
+    snr = float(np.sqrt(np.mean(contrib[:nf] ** 2)) / sigma[j])
+    if not (_eligible(st, 2, len(y) - nf) and snr >= MIN_SNR):
+        return None
+    return {"u_c": u_c, "amplitude": th, "snr": snr, **{k: float(v) for k, v in st.items()}}
