@@ -366,6 +366,47 @@ def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe(
         p = u["reversal_probe"]
         assert 0.5 < p["amplitude"] / case.hidden[0].params["F_c"] < 2.0, (p, case.hidden)
 
+
+def test_periodic_probe_finds_a_torque_periodic_in_time_and_not_noise():
+    """periodic_probe: a 7 Hz torque of 2 x the noise's RMS in coloured noise is found with its
+    frequency; the noise alone (10 seeds) passes no candidate's bar."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.reversal import periodic_probe
+
+    t = np.arange(0, 6, 2e-3)
+    order = np.arange(len(t))  # halves in time
+    nf = len(t) // 2
+    rows = SimpleNamespace(t=t[order])
+    sigma = np.array([0.01])
+    ne = (np.array([nf * 0.05]), np.array([(len(t) - nf) * 0.05]))
+    rng = np.random.default_rng(8)
+    for seed in range(10):
+        noise = lfilter([1.0], [1.0, -0.9], rng.normal(size=len(t)))
+        noise *= 0.01 / np.std(noise)
+        assert periodic_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
+        wave = 0.02 * np.sqrt(2) * np.sin(2 * np.pi * 7.0 * t + 0.3)
+        p = periodic_probe(rows, (wave + noise)[order][:, None], nf, 0, sigma, ne)
+        assert p is not None and p["frequency_hz"] == pytest.approx(7.0, abs=0.1), (seed, p)
+
+
+def test_a_periodic_disturbance_named_as_a_delay_becomes_unexplained():
+    """A torque periodic in time on the pendulum (adversarial seed 412459, outside the vocabulary)
+    that a time delay fitted (the controller's reaction to it): the periodic probe describes it
+    better on the held-out rows, so no cause and the servo ``unexplained`` at its frequency."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+
+    seed = draw_seed(412459)
+    print(f"periodic seed {seed}")
+    case = draw_adversarial(seed, duration=6.0)
+    d = diagnose(case.log, keep_series=False)
+    sc = score_adversarial(case, d)
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 412459:
+        u = {x["where"]: x for x in d.unexplained}["servo"]
+        assert u["periodic_probe"]["frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.3), u
+        assert [x["effect"] for x in u["partly_fitted_by"]] == ["time_delay"], u
+
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own
     map); θ = 0.5 loses half of the command beyond L; none: the command itself."""

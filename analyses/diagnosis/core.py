@@ -1474,11 +1474,11 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         progress(f"{c.effect} at {c.where} moved to an unexplained residual: its fit does not carry to the "
                  f"held-out rows (κ = {c.evidence['carry']:.2f})", progress_on)
     if not data.passive and r_sel is not None:
-        for c, p in _beaten_by_reversal(causes, rows, r_sel, nf, sigma, ne, gone):
-            c.evidence["beaten_by_reversal_probe"] = p
+        for c, kind, p in _beaten_by_probe(causes, rows, r_sel, nf, sigma, ne, gone):
+            c.evidence["beaten_by"] = (kind, p)
             gone.append(c)
-            progress(f"{c.effect} at {c.where} moved to an unexplained residual: a friction with memory of its "
-                     f"last reversal (outside the vocabulary) describes it better on the held-out rows", progress_on)
+            progress(f"{c.effect} at {c.where} moved to an unexplained residual: a structure outside the vocabulary "
+                     f"({kind}) describes it better on the held-out rows", progress_on)
     causes = [c for c in causes if c not in gone]
     extended = _extended(setup, nominal.sensors, causes, rows)
     progress("replaying the nominal and the extended model", progress_on)
@@ -1521,15 +1521,17 @@ def _alone(c: Cause, causes: list[Cause]) -> bool:
     return not any(o is not c and o.cand is not None and cols & {int(j) for j in o.cand.cols} for o in causes)
 
 
-def _beaten_by_reversal(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
-                        skip: list[Cause]) -> list[tuple[Cause, dict]]:
-    """The one-joint causes, alone on their joint, that the reversal probe
-    (:func:`hiro.analyses.diagnosis.reversal.reversal_probe`, outside the vocabulary) beats on the
-    held-out rows of the residual ``r`` (n, n_dof) [N·m] without them by more than
-    :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS: the law named fits a part of
-    a friction with memory (a Dahl hysteresis named as a position-dependent torque: held-out
-    reduction 0.31 against the probe's 0.45). Returns ``[(cause, probe)]``."""
-    from hiro.analyses.diagnosis.reversal import reversal_probe
+def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
+                     skip: list[Cause]) -> list[tuple[Cause, str, dict]]:
+    """The one-joint causes, alone on their joint, that a probe of a structure outside the
+    vocabulary (:mod:`hiro.analyses.diagnosis.reversal`: a friction with memory of its last reversal,
+    a torque periodic in time) beats on the held-out rows of the residual ``r`` (n, n_dof) [N·m]
+    without them by more than :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS:
+    the law named fits a part of something it does not describe (a Dahl hysteresis named as a
+    position-dependent torque: held-out reduction 0.31 against the reversal probe's 0.45; a torque
+    periodic in time named as a time delay). Returns ``[(cause, "reversal_probe" or
+    "periodic_probe", probe)]``."""
+    from hiro.analyses.diagnosis.reversal import periodic_probe, reversal_probe
     from hiro.analyses.diagnosis.verdicts import AMBIGUOUS_HELDOUT
 
     out = []
@@ -1538,11 +1540,13 @@ def _beaten_by_reversal(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma
             continue
         j = int(c.cand.cols[0])
         red = c.evidence.get("heldout_reduction")
-        p = reversal_probe(rows, r, nf, j, sigma, ne)
-        if red is None or p is None:
+        if red is None:
             continue
-        if 1.0 - p["heldout_reduction"] < (1.0 - AMBIGUOUS_HELDOUT) * (1.0 - red):
-            out.append((c, p))
+        for kind, probe in (("reversal_probe", reversal_probe), ("periodic_probe", periodic_probe)):
+            p = probe(rows, r, nf, j, sigma, ne)
+            if p is not None and 1.0 - p["heldout_reduction"] < (1.0 - AMBIGUOUS_HELDOUT) * (1.0 - red):
+                out.append((c, kind, p))
+                break
     return out
 
 
@@ -1617,7 +1621,7 @@ def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, si
     out: dict[str, dict] = {}
     for c in gone:
         idx = [int(i) for i in (c.visible if c.visible is not None and len(c.visible) else c.cand.cols)]
-        probe = c.evidence.get("beaten_by_reversal_probe")
+        kind, probe = c.evidence.get("beaten_by", (None, None))
         red = c.evidence.get("heldout_reduction")
         if probe is None:
             key, tried = "not_carried_by", {"effect": c.effect, "where": c.where, "carry": c.evidence["carry"],
@@ -1627,9 +1631,11 @@ def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, si
                     f"candidate effect describes")
         else:
             key, tried = "partly_fitted_by", {"effect": c.effect, "where": c.where, "heldout_reduction": red}
-            note = (f"a friction that remembers its last reversal (F = {probe['amplitude']:.3g} N m over "
-                    f"{probe['u_c']:.3g} rad of travel, a hysteresis) takes {100 * probe['heldout_reduction']:.0f} % "
-                    f"of the held-out residual, {c.effect} {100 * red:.0f} %; no candidate effect describes it")
+            what = (f"a friction that remembers its last reversal (F = {probe['amplitude']:.3g} N m over "
+                    f"{probe['u_c']:.3g} rad of travel, a hysteresis)" if kind == "reversal_probe" else
+                    f"a torque periodic in time ({probe['frequency_hz']:.3g} Hz, {probe['amplitude']:.3g} N m)")
+            note = (f"{what} takes {100 * probe['heldout_reduction']:.0f} % of the held-out residual, {c.effect} "
+                    f"{100 * red:.0f} %; no candidate effect describes it")
         for j in idx:
             name = joints[j]
             e = have.get(name) or out.get(name)
@@ -1640,7 +1646,7 @@ def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, si
                 out[name] = e
             e.setdefault(key, []).append(tried)
             if probe is not None:
-                e.setdefault("reversal_probe", probe)
+                e.setdefault(kind, probe)
     return list(out.values())
 
 

@@ -94,3 +94,30 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     if not (_eligible(st, 2, len(y) - nf) and snr >= MIN_SNR):
         return None
     return {"u_c": u_c, "amplitude": th, "snr": snr, **{k: float(v) for k, v in st.items()}}
+
+
+def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+    """A torque periodic in **time** (a disturbance unrelated to the motion, outside the vocabulary)
+    on joint ``j``'s residual ``r`` (n, n_dof) [N·m]: the best sinusoid of
+    :func:`hiro.analyses.diagnosis.verdicts.best_sinusoid` (2-50 Hz, above the excitation's
+    motion) fitted on the fit rows, held to a candidate's bar like :func:`reversal_probe` (four
+    parameters: frequency, two amplitudes, a constant). ``{"frequency_hz", "amplitude", "snr",
+    "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` or None."""
+    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
+    from hiro.analyses.diagnosis.verdicts import best_sinusoid
+
+    if nf < 20 or len(r) - nf < 20:
+        return None
+    y = r[:, j]
+    pred = best_sinusoid(rows.t[:nf], y[:nf])
+    if pred is None:
+        return None
+    contrib = pred(rows.t)
+    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
+    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 4, sizes)
+    wave = contrib[:nf] - float(np.mean(contrib[:nf]))
+    snr = float(np.sqrt(np.mean(wave ** 2)) / sigma[j])
+    if not (_eligible(st, 4, len(y) - nf) and snr >= MIN_SNR):
+        return None
+    return {"frequency_hz": float(pred.frequency), "amplitude": float(np.sqrt(2.0) * np.sqrt(np.mean(wave ** 2))),
+            "snr": snr, **{k: float(v) for k, v in st.items()}}
