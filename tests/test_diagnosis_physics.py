@@ -407,6 +407,30 @@ def test_a_periodic_disturbance_named_as_a_delay_becomes_unexplained():
         assert u["periodic_probe"]["frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.3), u
         assert [x["effect"] for x in u["partly_fitted_by"]] == ["time_delay"], u
 
+
+def test_friction_asymmetry_and_offset_plus_coulomb_are_ambiguous():
+    """On moving rows an asymmetric friction f₊ max(s,0) + f₋ min(s,0) spans the same functions as a
+    torque offset plus a Coulomb friction (adversarial seed 731209 hides the pair; one asymmetry is
+    named): the answer lists both with the experiment that separates them, so it counts as right.
+    _spans is exact on the identity and refuses an unrelated column."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+    from hiro.analyses.diagnosis.core import _spans
+
+    s = np.tanh(np.sin(np.linspace(0, 20, 2000)) / 0.05)
+    asym = np.column_stack([np.maximum(s, 0), np.minimum(s, 0)])
+    assert _spans(asym, np.column_stack([np.ones_like(s), s])) and _spans(np.column_stack([np.ones_like(s), s]), asym)
+    assert not _spans(np.column_stack([np.linspace(0, 20, 2000)]), asym)
+    seed = draw_seed(731209)
+    print(f"asymmetry seed {seed}")
+    case = draw_adversarial(seed, duration=6.0)
+    d = diagnose(case.log, keep_series=False)
+    sc = score_adversarial(case, d)
+    assert sc["exact"], (seed, sc, d.ambiguous)
+    if seed == 731209:
+        a = [x for x in d.ambiguous if x["kept"][0]["effect"] == "friction_asymmetry"]
+        assert a and {x["effect"] for x in a[0]["alternative"]} == {"torque_offset", "coulomb_friction"}, d.ambiguous
+        assert "rest" in a[0]["separating_experiment"]
+
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own
     map); θ = 0.5 loses half of the command beyond L; none: the command itself."""

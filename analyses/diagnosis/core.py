@@ -1063,6 +1063,68 @@ def _twin_ambiguities(causes, twins, ambiguous) -> list[dict]:
     return out
 
 
+#: Share of a regressor's variance (fit rows) that another set of regressors must reproduce for
+#: the two to span the same functions (:func:`_span_ambiguities`): 0.95, as the Coulomb friction's
+#: filtered sign and the asymmetry's smooth one differ near reversals (R² 0.977-0.9996 on 731209).
+SPAN_R2 = 0.95
+
+
+def _spans(A: np.ndarray, B: np.ndarray) -> bool:
+    """Whether every column of ``A`` (n, k) is, to :data:`SPAN_R2`, a linear combination of the
+    columns of ``B`` (n, m) (least squares, no intercept)."""
+    coef = np.linalg.lstsq(B, A, rcond=None)[0]
+    res = A - B @ coef
+    return bool(np.all(np.sum(res * res, axis=0) <= (1 - SPAN_R2) * np.maximum(np.sum(A * A, axis=0), 1e-300)))
+
+
+def _heldout_rms(X: np.ndarray, y: np.ndarray, nf: int) -> float:
+    """Held-out RMS of ``y`` (n,) after its least-squares fit on the columns of ``X`` (n, k) on the
+    fit rows (the first ``nf``)."""
+    th = np.linalg.lstsq(X[:nf], y[:nf], rcond=None)[0]
+    return float(rms(y[nf:] - X[nf:] @ th))
+
+
+def _span_ambiguities(causes: list[Cause], cands: list[Candidate], r: np.ndarray, nf: int,
+                      ambiguous: list[dict]) -> list[dict]:
+    """``ambiguous`` entries for a named cause of several parameters on one joint, alone there, whose
+    regressors span the same functions as two one-parameter candidates of other effects on that joint
+    (each set reproduces the other to :data:`SPAN_R2` on the fit rows) and whose joint fit is as good
+    on the held-out rows (RMS within :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT`):
+    on these rows the data cannot choose. A friction asymmetry ``f₊ max(s, 0) + f₋ min(s, 0)`` is a
+    torque offset plus a Coulomb friction, ``(f₊ − f₋)/2 + (f₊ + f₋)/2 · s`` on moving rows (seed
+    731209: an offset of 0.011 N·m and a Coulomb friction of 0.012 N·m named as an asymmetry of
+    0.023 / 0.0002 N·m). ``r`` (n, n_dof) [N·m] the residual the causes were selected on."""
+    from itertools import combinations
+
+    from hiro.analyses.diagnosis.verdicts import AMBIGUOUS_HELDOUT, separating_experiment
+
+    seen = {(a["kept"][0]["effect"], a["kept"][0]["where"]) for a in ambiguous if a["kept"]}
+    out = []
+    for c in causes:
+        if (c.cand is None or len(c.cand.cols) != 1 or c.cand.phi.shape[2] < 2 or not _alone(c, causes)
+                or (c.effect, c.where) in seen):
+            continue
+        j = int(c.cand.cols[0])
+        X = c.cand.phi[:, 0, :]
+        singles = [o for o in cands if o.effect != c.effect and len(o.cols) == 1 and int(o.cols[0]) == j
+                   and o.phi.shape[2] == 1]
+        for a, b in combinations(singles, 2):
+            if a.effect == b.effect:
+                continue
+            Y = np.column_stack([a.phi[:, 0, 0], b.phi[:, 0, 0]])
+            if not (_spans(X[:nf], Y[:nf]) and _spans(Y[:nf], X[:nf])):
+                continue
+            e_c, e_p = _heldout_rms(X, r[:, j], nf), _heldout_rms(Y, r[:, j], nf)
+            if e_p <= (1 + AMBIGUOUS_HELDOUT) * e_c:
+                out.append({"kept": [{"effect": c.effect, "where": c.where}],
+                            "alternative": [{"effect": a.effect, "where": a.where}, {"effect": b.effect, "where": b.where}],
+                            "evidence": {"same_span_r2_above": SPAN_R2, "heldout_rms_kept": e_c,
+                                         "heldout_rms_alternative": e_p},
+                            "separating_experiment": separating_experiment({c.effect}, {a.effect, b.effect})})
+                break
+    return out
+
+
 def _collinear(a: Candidate, b: Candidate, nf: int) -> bool:
     """Two one-joint candidates on the same joint whose regressors correlate above
     :data:`COLLINEAR` on the fit rows (e.g. a load-dependent friction when the torque is mostly
@@ -1836,6 +1898,7 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
     causes, ambiguous, left_out = _select(setup, nominal, data, ctx, cands, rows, r_sel, nf, sigma, ne_sel, screen,
                                           max_causes, progress_on)
     ambiguous = ambiguous + _twin_ambiguities(causes, twins, ambiguous)
+    ambiguous = ambiguous + _span_ambiguities(causes, cands, r_sel, nf, ambiguous)
     causes, extended, r_ext, unexpl = _unexplained_verdicts(setup, nominal, data, causes, rows, nf, sigma, ne,
                                                             progress_on, held, r_sel)
     ambiguous = _still_named(ambiguous, causes)

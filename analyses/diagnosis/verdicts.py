@@ -78,6 +78,8 @@ _PAIRS = {
         "command torques of clearly different sizes: a saturation only cuts the large ones, a gain scales all",
     frozenset({"position_dependent_torque", "torque_offset"}):
         "cover a wider range of q",
+    frozenset({"friction_asymmetry", "torque_offset"}):
+        "hold the joint at rest under a known command (an offset acts at rest, a friction does not)",
 }
 
 
