@@ -269,6 +269,18 @@ def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
 
 
 
+def _seeded_adversarial(default: int, label: str):
+    """One 6 s adversarial draw of seed ``draw_seed(default)`` (printed), its diagnosis, its score
+    and its ``unexplained`` entries by joint: ``(seed, case, diagnosis, score, entries)``."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
+
+    seed = draw_seed(default)
+    print(f"{label} seed {seed}")
+    case = draw_adversarial(seed, duration=6.0)
+    d = diagnose(case.log, keep_series=False)
+    return seed, case, d, score_adversarial(case, d), {x["where"]: x for x in d.unexplained}
+
+
 def test_carry_of_a_right_law_is_one_and_of_a_law_that_overfits_less():
     """κ (core._carry): the held-out residual takes a right law's contribution whole (κ ≈ 1 within
     a few of its stated spreads, white and coloured noise); a law fitted twice the size of what the
@@ -300,16 +312,10 @@ def test_a_law_that_does_not_carry_becomes_unexplained():
     """An outside-vocabulary Dahl hysteresis on a HIRO finger joint (adversarial seed 412430) that a
     time delay fitted on the fit rows (held-out reduction 5 %, κ = 0.20): no cause, the joint
     ``unexplained`` with the law that was tried."""
-    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
-
-    seed = draw_seed(412430)
-    print(f"not-carried seed {seed}")
-    case = draw_adversarial(seed, duration=6.0)
-    d = diagnose(case.log, keep_series=False)
-    sc = score_adversarial(case, d)
+    seed, case, d, sc, entries = _seeded_adversarial(412430, "not-carried")
     assert sc["outside_ok"] and sc["exact"], (seed, sc)
     if seed == 412430:
-        u = {x["where"]: x for x in d.unexplained}["thumb_j1"]
+        u = entries["thumb_j1"]
         assert [x["effect"] for x in u["not_carried_by"]] == ["time_delay"], u
         assert u["not_carried_by"][0]["carry"] < 0.5 and not d.causes, (u, d.names())
 
@@ -353,16 +359,10 @@ def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe(
     """Dahl friction on the pendulum (adversarial seed 412463: F_c 0.014 N·m, 2.6 x the noise, 10-20
     effective held-out samples) that nothing named and no binned structure showed above chance: the
     reversal probe makes the servo ``unexplained``, its friction within a factor 2 of F_c."""
-    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
-
-    seed = draw_seed(412463)
-    print(f"hysteresis seed {seed}")
-    case = draw_adversarial(seed, duration=6.0)
-    d = diagnose(case.log, keep_series=False)
-    sc = score_adversarial(case, d)
+    seed, case, d, sc, entries = _seeded_adversarial(412463, "hysteresis")
     assert sc["outside_ok"] and sc["exact"], (seed, sc)
     if seed == 412463:
-        u = {x["where"]: x for x in d.unexplained}["servo"]
+        u = entries["servo"]
         p = u["reversal_probe"]
         assert 0.5 < p["amplitude"] / case.hidden[0].params["F_c"] < 2.0, (p, case.hidden)
 
@@ -394,16 +394,10 @@ def test_a_periodic_disturbance_named_as_a_delay_becomes_unexplained():
     """A torque periodic in time on the pendulum (adversarial seed 412459, outside the vocabulary)
     that a time delay fitted (the controller's reaction to it): the periodic probe describes it
     better on the held-out rows, so no cause and the servo ``unexplained`` at its frequency."""
-    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
-
-    seed = draw_seed(412459)
-    print(f"periodic seed {seed}")
-    case = draw_adversarial(seed, duration=6.0)
-    d = diagnose(case.log, keep_series=False)
-    sc = score_adversarial(case, d)
+    seed, case, d, sc, entries = _seeded_adversarial(412459, "periodic")
     assert sc["outside_ok"] and sc["exact"], (seed, sc)
     if seed == 412459:
-        u = {x["where"]: x for x in d.unexplained}["servo"]
+        u = entries["servo"]
         assert u["periodic_probe"]["frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.3), u
         assert [x["effect"] for x in u["partly_fitted_by"]] == ["time_delay"], u
 
@@ -413,18 +407,13 @@ def test_friction_asymmetry_and_offset_plus_coulomb_are_ambiguous():
     torque offset plus a Coulomb friction (adversarial seed 731209 hides the pair; one asymmetry is
     named): the answer lists both with the experiment that separates them, so it counts as right.
     _spans is exact on the identity and refuses an unrelated column."""
-    from hiro.analyses.diagnosis.adversarial import draw_adversarial, score_adversarial
     from hiro.analyses.diagnosis.core import _spans
 
     s = np.tanh(np.sin(np.linspace(0, 20, 2000)) / 0.05)
     asym = np.column_stack([np.maximum(s, 0), np.minimum(s, 0)])
     assert _spans(asym, np.column_stack([np.ones_like(s), s])) and _spans(np.column_stack([np.ones_like(s), s]), asym)
     assert not _spans(np.column_stack([np.linspace(0, 20, 2000)]), asym)
-    seed = draw_seed(731209)
-    print(f"asymmetry seed {seed}")
-    case = draw_adversarial(seed, duration=6.0)
-    d = diagnose(case.log, keep_series=False)
-    sc = score_adversarial(case, d)
+    seed, case, d, sc, _ = _seeded_adversarial(731209, "asymmetry")
     assert sc["exact"], (seed, sc, d.ambiguous)
     if seed == 731209:
         a = [x for x in d.ambiguous if x["kept"][0]["effect"] == "friction_asymmetry"]
