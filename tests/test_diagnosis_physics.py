@@ -325,7 +325,7 @@ def test_distance_since_reversal_and_the_probe_on_noise():
     probe finds a Dahl-like friction in coloured noise and nothing in the noise alone (10 seeds)."""
     from types import SimpleNamespace
 
-    from hiro.analyses.diagnosis.reversal import reversal_probe, reversal_regressor, since_reversal
+    from hiro.analyses.diagnosis.probes import reversal_probe, reversal_regressor, since_reversal
 
     dt = 1e-3
     t = np.arange(0, 6, dt)
@@ -372,7 +372,7 @@ def test_periodic_probe_finds_a_torque_periodic_in_time_and_not_noise():
     frequency; the noise alone (10 seeds) passes no candidate's bar."""
     from types import SimpleNamespace
 
-    from hiro.analyses.diagnosis.reversal import periodic_probe
+    from hiro.analyses.diagnosis.probes import periodic_probe
 
     t = np.arange(0, 6, 2e-3)
     order = np.arange(len(t))  # halves in time
@@ -419,6 +419,37 @@ def test_friction_asymmetry_and_offset_plus_coulomb_are_ambiguous():
         a = [x for x in d.ambiguous if x["kept"][0]["effect"] == "friction_asymmetry"]
         assert a and {x["effect"] for x in a[0]["alternative"]} == {"torque_offset", "coulomb_friction"}, d.ambiguous
         assert "rest" in a[0]["separating_experiment"]
+
+
+def test_local_probe_finds_a_narrow_feature_and_not_noise():
+    """local_probe: a narrow odd feature (1/60 of the range wide, 12 x the noise at its peak, RMS 2.2 x) at one
+    position of a sweep, in coloured noise, is found at its position; the noise alone (10 seeds) is
+    not; and a seeded detent on a HIRO thumb joint that nothing named (adversarial seed 412445)
+    comes back ``unexplained`` with the probe at the detent."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.probes import local_probe
+
+    t = np.arange(0, 6, 1e-3)
+    q = 0.5 * np.sin(2 * np.pi * 0.8 * t) + 0.1 * np.sin(2 * np.pi * 2.1 * t)
+    nf = len(t) // 2
+    rows = SimpleNamespace(t=t, q=q[:, None])
+    sigma = np.array([0.01])
+    ne = (np.array([nf * 0.05]), np.array([nf * 0.05]))
+    rng = np.random.default_rng(4)
+    w = np.ptp(q) / 60
+    for seed in range(10):
+        noise = lfilter([1.0], [1.0, -0.9], rng.normal(size=len(t)))
+        noise *= 0.01 / np.std(noise)
+        assert local_probe(rows, noise[:, None], nf, 0, sigma, ne) is None, seed
+        x = (q - 0.2) / w
+        p = local_probe(rows, (-0.12 * x * np.exp(0.5 * (1 - x * x)) + noise)[:, None], nf, 0, sigma, ne)
+        assert p is not None and abs(p["q0"] - 0.2) < 3 * w, (seed, p)
+    seed, case, d, sc, entries = _seeded_adversarial(412445, "detent")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 412445:
+        p = entries["thumb_j3"]["local_probe"]
+        assert abs(p["q0"] - case.hidden[0].params["q_d"]) < 3 * p["width"], (p, case.hidden)
 
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own

@@ -1586,14 +1586,14 @@ def _alone(c: Cause, causes: list[Cause]) -> bool:
 def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
                      skip: list[Cause]) -> list[tuple[Cause, str, dict]]:
     """The one-joint causes, alone on their joint, that a probe of a structure outside the
-    vocabulary (:mod:`hiro.analyses.diagnosis.reversal`: a friction with memory of its last reversal,
+    vocabulary (:mod:`hiro.analyses.diagnosis.probes`: a friction with memory of its last reversal,
     a torque periodic in time) beats on the held-out rows of the residual ``r`` (n, n_dof) [N·m]
     without them by more than :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS:
     the law named fits a part of something it does not describe (a Dahl hysteresis named as a
     position-dependent torque: held-out reduction 0.31 against the reversal probe's 0.45; a torque
     periodic in time named as a time delay). Returns ``[(cause, "reversal_probe" or
     "periodic_probe", probe)]``."""
-    from hiro.analyses.diagnosis.reversal import periodic_probe, reversal_probe
+    from hiro.analyses.diagnosis.probes import periodic_probe, reversal_probe
     from hiro.analyses.diagnosis.verdicts import AMBIGUOUS_HELDOUT
 
     out = []
@@ -1615,10 +1615,10 @@ def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: n
 def _reversal_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigma_u: np.ndarray, ne_u,
                       joints: list[str], unexpl: list[dict]) -> list[dict]:
     """``unexplained`` entries where a friction with a memory of its last reversal explains the
-    residual the named causes leave (:func:`hiro.analyses.diagnosis.reversal.reversal_probe`, at the
+    residual the named causes leave (:func:`hiro.analyses.diagnosis.probes.reversal_probe`, at the
     selection's scale ``sigma`` and sizes ``ne``), on the joints not already in ``unexpl``; each
     with the probe's fit (``reversal_probe``)."""
-    from hiro.analyses.diagnosis.reversal import reversal_probe
+    from hiro.analyses.diagnosis.probes import local_probe, reversal_probe
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
 
     have = {u["where"] for u in unexpl}
@@ -1627,14 +1627,22 @@ def _reversal_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, s
         if name in have or rms(r_ext[:nf, j]) < MIN_SNR * sigma[j]:
             continue
         p = reversal_probe(rows, r_ext, nf, j, sigma, ne)
+        kind = "reversal_probe"
+        if p is None:
+            p, kind = local_probe(rows, r_ext, nf, j, sigma, ne), "local_probe"
         if p is None:
             continue
-        note = (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
-                f"F = {p['amplitude']:.3g} N m, a hysteresis) takes {100 * p['heldout_reduction']:.0f} % of the "
-                f"held-out residual; no candidate effect describes it")
+        if kind == "reversal_probe":
+            note = (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
+                    f"F = {p['amplitude']:.3g} N m, a hysteresis) takes {100 * p['heldout_reduction']:.0f} % of the "
+                    f"held-out residual; no candidate effect describes it")
+        else:
+            note = (f"a narrow feature at q = {p['q0']:.4g} rad (width {p['width']:.3g} rad, up to {p['amplitude']:.3g} "
+                    f"N m: a latch, a detent, a tooth) takes {100 * p['heldout_reduction']:.0f} % of the held-out "
+                    f"residual; no candidate effect describes it")
         e = unexplained_entry(rows, r_ext, nf, sigma_u, j, name, ne_u, note=note)
         if e is not None:
-            e["reversal_probe"] = p
+            e[kind] = p
             out.append(e)
     return out
 

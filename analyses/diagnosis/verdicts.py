@@ -154,7 +154,7 @@ def structure_r2(rows, r: np.ndarray, nf: int, j: int) -> dict:
     out["q per direction"] = _binned_r2(d.q[:nf, j], rf, d.q[nf:, j], rh, by=(s[:nf], s[nf:]))
     full_t = getattr(d, "full_t", None)  # (the whole series: a Data; a bare table of rows has none)
     if full_t is not None and len(full_t) == len(d.full_q) and len(full_t) > 1:
-        from hiro.analyses.diagnosis.reversal import since_reversal
+        from hiro.analyses.diagnosis.probes import since_reversal
 
         u, up = since_reversal(d.full_t, d.full_q[:, j], d.full_dq[:, j], d.t)
         out["q since reversal"] = _binned_r2(u[:nf], rf, u[nf:], rh, by=(up[:nf], up[nf:]))

@@ -1,4 +1,9 @@
-"""A friction with a memory of its last reversal: the probe of the ``unexplained`` verdict for it.
+"""Probes of structures outside the vocabulary for the ``unexplained`` verdict: a friction with a
+memory of its last reversal (:func:`reversal_probe`), a torque periodic in time
+(:func:`periodic_probe`) and a local feature at one position (:func:`local_probe`). Each is fitted
+like a candidate and held to a candidate's bar; none is ever named as a cause.
+
+**Reversal.**
 
 Dahl's pre-sliding friction (a hysteresis: ``dF/dq = σ₀ (1 − F sign(q̇)/F_c)``) is outside the
 vocabulary (:mod:`hiro.analyses.diagnosis.adversarial` draws it outside): after a reversal the
@@ -121,3 +126,58 @@ def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
         return None
     return {"frequency_hz": float(pred.frequency), "amplitude": float(np.sqrt(2.0) * np.sqrt(np.mean(wave ** 2))),
             "snr": snr, **{k: float(v) for k, v in st.items()}}
+
+
+#: Widths of the local probe's bump as fractions of the joint's range of motion.
+LOCAL_WIDTHS = (0.01, 0.02, 0.04)
+
+
+def local_columns(q: np.ndarray, q0: float, w: float) -> np.ndarray:
+    """The local probe's regressors at ``q0`` [rad] of width ``w`` [rad] (n, 2): a Gaussian bump
+    ``e^{−x²/2}`` and its odd partner ``x e^{(1 − x²)/2}``, ``x = (q − q0)/w`` (any narrow feature
+    at one position: a latch, a tooth defect, a detent; a generic shape, not a law of the vocabulary
+    nor the generator's)."""
+    x = (q - q0) / w
+    g = np.exp(-0.5 * x * x)
+    return np.column_stack([g, x * g * np.exp(0.5)])
+
+
+def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+    """A narrow feature at one position on joint ``j``'s residual ``r`` (n, n_dof) [N·m]: the
+    position (a grid of half widths over the range the fit rows cover) and the width
+    (:data:`LOCAL_WIDTHS` of the range) that fit the fit rows best, then held to a candidate's bar
+    on the held-out rows (four parameters). ``{"q0", "width", "amplitude", "snr", "delta_bic",
+    "heldout_delta_loglik", "heldout_reduction"}`` or None."""
+    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
+
+    if nf < 20 or len(r) - nf < 20:
+        return None
+    q = rows.q[:, j]
+    span = float(np.ptp(q[:nf]))
+    if span <= 0:
+        return None
+    y = r[:, j]
+    yf = y[:nf]
+    best = None
+    for frac in LOCAL_WIDTHS:
+        w = frac * span
+        for q0 in np.arange(float(q[:nf].min()), float(q[:nf].max()) + 1e-12, 0.5 * w):
+            X = local_columns(q[:nf], q0, w)
+            G = X.T @ X
+            if np.linalg.cond(G) > 1e8:
+                continue
+            th = np.linalg.solve(G, X.T @ yf)
+            gain = float(th @ (X.T @ yf))  # the fit rows' drop of the residual sum of squares
+            if best is None or gain > best[0]:
+                best = (gain, q0, w, th)
+    if best is None:
+        return None
+    _, q0, w, th = best
+    contrib = local_columns(q, q0, w) @ th
+    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
+    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 4, sizes)
+    snr = float(np.sqrt(np.mean(contrib[:nf] ** 2)) / sigma[j])
+    if not (_eligible(st, 4, len(y) - nf) and snr >= MIN_SNR):
+        return None
+    return {"q0": float(q0), "width": float(w), "amplitude": float(np.max(np.abs(contrib))), "snr": snr,
+            **{k: float(v) for k, v in st.items()}}
