@@ -1573,7 +1573,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     if gone:
         unexpl = unexpl + _not_carried_entries(gone, rows, r_ext, nf, sigma_u, nominal.joints, ne_u, unexpl)
     if not data.passive:
-        unexpl = unexpl + _reversal_entries(rows, r_ext, nf, sigma, ne, sigma_u, ne_u, nominal.joints, unexpl)
+        unexpl = unexpl + _probe_entries(rows, r_ext, nf, sigma, ne, sigma_u, ne_u, nominal.joints, unexpl)
     return causes, extended, r_ext, unexpl
 
 
@@ -1612,12 +1612,14 @@ def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: n
     return out
 
 
-def _reversal_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigma_u: np.ndarray, ne_u,
+def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigma_u: np.ndarray, ne_u,
                       joints: list[str], unexpl: list[dict]) -> list[dict]:
-    """``unexplained`` entries where a friction with a memory of its last reversal explains the
-    residual the named causes leave (:func:`hiro.analyses.diagnosis.probes.reversal_probe`, at the
-    selection's scale ``sigma`` and sizes ``ne``), on the joints not already in ``unexpl``; each
-    with the probe's fit (``reversal_probe``)."""
+    """``unexplained`` entries where a probe of :mod:`hiro.analyses.diagnosis.probes` explains the
+    residual the named causes leave (at the selection's scale ``sigma`` and sizes ``ne``), on the
+    joints not already in ``unexpl``: a friction with a memory of its last reversal
+    (:func:`~hiro.analyses.diagnosis.probes.reversal_probe`) or, where it finds nothing, a narrow
+    feature at one position (:func:`~hiro.analyses.diagnosis.probes.local_probe`); each entry with
+    the probe's fit (``reversal_probe`` or ``local_probe``)."""
     from hiro.analyses.diagnosis.probes import local_probe, reversal_probe
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
 
