@@ -1524,8 +1524,11 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     The noise scale ``sigma`` (n_dof,) [N·m] is the one with a short-period ripple in q removed when
     :func:`noise_model` has it, widened on the flagged joints by the model's stated tolerance
     (:func:`tolerance.tolerance_scale`). A cause that only nibbles at a residual it leaves
-    unexplained is moved into that residual (not on a passive log, where causes are chosen on the
-    forward simulation). ``held``: the rows where a joint is held by static friction
+    unexplained is moved into that residual, and so is one whose fit does not carry to the held-out
+    rows (:func:`not_carried`) or that a probe of a structure outside the vocabulary describes
+    worse (:func:`_beaten_by_probe`); the probes also flag joints no cause touches
+    (:func:`_probe_entries`). None of this on a passive log, where causes are chosen on the
+    forward simulation. ``held``: the rows where a joint is held by static friction
     (:func:`stick.held_masks`); there a named friction holds the joint (:func:`stick.stick_residual`).
     Returns ``(causes, extended, r_ext, unexpl)``; ``r_ext`` (n, n_dof) [N·m]."""
     from hiro.analyses.diagnosis.verdicts import partial_causes
@@ -1571,7 +1574,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
             if tried:
                 u["partly_fitted_by"] = tried
     if gone:
-        unexpl = unexpl + _not_carried_entries(gone, rows, r_ext, nf, sigma_u, nominal.joints, ne_u, unexpl)
+        unexpl = unexpl + _moved_cause_entries(gone, rows, r_ext, nf, sigma_u, nominal.joints, ne_u, unexpl)
     if not data.passive:
         unexpl = unexpl + _probe_entries(rows, r_ext, nf, sigma, ne, sigma_u, ne_u, nominal.joints, unexpl)
     return causes, extended, r_ext, unexpl
@@ -1681,7 +1684,7 @@ def not_carried(causes: list[Cause]) -> list[Cause]:
     return out
 
 
-def _not_carried_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray,
+def _moved_cause_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray,
                          joints: list[str], ne_held, unexpl: list[dict]) -> list[dict]:
     """The ``unexplained`` entries of the joints of the causes moved out of the answer, those not
     already in ``unexpl`` (whose entries are annotated in place): a law whose fit did not carry

@@ -31,6 +31,25 @@ import numpy as np
 U_C_FRACTIONS = (0.02, 0.05, 0.1, 0.2, 0.35)
 
 
+def held_to_the_bar(y: np.ndarray, contrib: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne, k: int,
+                    wave: np.ndarray | None = None) -> dict | None:
+    """A probe's evidence as a candidate's: :func:`hiro.analyses.diagnosis.core._stats` of joint
+    ``j``'s residual ``y`` (n,) [N·m] without and with the probe's ``contrib`` (n,) (``k``
+    parameters, ``ne`` the selection's effective sizes or None) and ``snr``, the RMS on the fit rows
+    of ``wave`` (``contrib`` when None) over ``sigma[j]``; ``{"snr", "delta_bic",
+    "heldout_delta_loglik", "heldout_reduction"}`` when it passes :func:`core._eligible` and
+    ``MIN_SNR``, else None."""
+    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
+
+    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
+    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], k, sizes)
+    w = contrib[:nf] if wave is None else wave
+    snr = float(np.sqrt(np.mean(w ** 2)) / sigma[j])
+    if not (_eligible(st, k, len(y) - nf) and snr >= MIN_SNR):
+        return None
+    return {"snr": snr, **{key: float(v) for key, v in st.items()}}
+
+
 def since_reversal(full_t: np.ndarray, full_q: np.ndarray, full_dq: np.ndarray, t: np.ndarray,
                    v_still: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """At the times ``t`` (n,) [s]: the distance ``|q − q_r|`` [rad] travelled since the last
@@ -68,8 +87,6 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     ``{"u_c", "amplitude", "snr", "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` when it
     passes a candidate's bar, else None. ``sigma`` (n_dof,) [N·m] the noise scale, ``ne`` the
     effective sample sizes ``(fit, held)`` (n_dof,) each (the selection's)."""
-    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
-
     if len(rows.full_t) < 2 or len(rows.full_q) != len(rows.full_t):
         return None
     span = float(np.ptp(rows.full_q[:, j]))
@@ -92,13 +109,8 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     if best is None:
         return None
     _, u_c, th, g = best
-    contrib = th * g
-    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
-    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 2, sizes)
-    snr = float(np.sqrt(np.mean(contrib[:nf] ** 2)) / sigma[j])
-    if not (_eligible(st, 2, len(y) - nf) and snr >= MIN_SNR):
-        return None
-    return {"u_c": u_c, "amplitude": th, "snr": snr, **{k: float(v) for k, v in st.items()}}
+    st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2)
+    return None if st is None else {"u_c": u_c, "amplitude": th, **st}
 
 
 def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
@@ -108,7 +120,6 @@ def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     motion) fitted on the fit rows, held to a candidate's bar like :func:`reversal_probe` (four
     parameters: frequency, two amplitudes, a constant). ``{"frequency_hz", "amplitude", "snr",
     "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` or None."""
-    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
     from hiro.analyses.diagnosis.verdicts import best_sinusoid
 
     if nf < 20 or len(r) - nf < 20:
@@ -118,14 +129,11 @@ def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     if pred is None:
         return None
     contrib = pred(rows.t)
-    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
-    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 4, sizes)
-    wave = contrib[:nf] - float(np.mean(contrib[:nf]))
-    snr = float(np.sqrt(np.mean(wave ** 2)) / sigma[j])
-    if not (_eligible(st, 4, len(y) - nf) and snr >= MIN_SNR):
+    wave = contrib[:nf] - float(np.mean(contrib[:nf]))  # the SNR of the sinusoid, not of its constant
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4, wave)
+    if st is None:
         return None
-    return {"frequency_hz": float(pred.frequency), "amplitude": float(np.sqrt(2.0) * np.sqrt(np.mean(wave ** 2))),
-            "snr": snr, **{k: float(v) for k, v in st.items()}}
+    return {"frequency_hz": float(pred.frequency), "amplitude": float(np.sqrt(2.0) * np.sqrt(np.mean(wave ** 2))), **st}
 
 
 #: Widths of the local probe's bump as fractions of the joint's range of motion.
@@ -148,8 +156,6 @@ def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None
     (:data:`LOCAL_WIDTHS` of the range) that fit the fit rows best, then held to a candidate's bar
     on the held-out rows (four parameters). ``{"q0", "width", "amplitude", "snr", "delta_bic",
     "heldout_delta_loglik", "heldout_reduction"}`` or None."""
-    from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
-
     if nf < 20 or len(r) - nf < 20:
         return None
     q = rows.q[:, j]
@@ -174,10 +180,5 @@ def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None
         return None
     _, q0, w, th = best
     contrib = local_columns(q, q0, w) @ th
-    sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
-    st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], 4, sizes)
-    snr = float(np.sqrt(np.mean(contrib[:nf] ** 2)) / sigma[j])
-    if not (_eligible(st, 4, len(y) - nf) and snr >= MIN_SNR):
-        return None
-    return {"q0": float(q0), "width": float(w), "amplitude": float(np.max(np.abs(contrib))), "snr": snr,
-            **{k: float(v) for k, v in st.items()}}
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4)
+    return None if st is None else {"q0": float(q0), "width": float(w), "amplitude": float(np.max(np.abs(contrib))), **st}
