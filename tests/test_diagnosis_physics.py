@@ -451,6 +451,42 @@ def test_local_probe_finds_a_narrow_feature_and_not_noise():
         p = entries["thumb_j3"]["local_probe"]
         assert abs(p["q0"] - case.hidden[0].params["q_d"]) < 3 * p["width"], (p, case.hidden)
 
+
+def test_two_laws_on_one_joint_that_a_probe_beats_together_become_unexplained():
+    """A detent on HIRO's wrist (arm_j6, adversarial seed 558372, outside the vocabulary) that a
+    torque saturation and a viscous friction fitted together (held-out reduction of the pair below
+    the local probe's by more than 5 % in RMS): both laws are moved into the ``unexplained`` entry
+    (``partly_fitted_by``) with the local probe at the detent. Judged one by one the two were not
+    held to the probe at all (neither is alone on its joint)."""
+    from hiro.analyses.diagnosis.core import _one_joint_groups
+
+    seed, case, d, sc, entries = _seeded_adversarial(558372, "two laws, one probe")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 558372:
+        u = entries["arm_j6"]
+        assert {x["effect"] for x in u["partly_fitted_by"]} == {"torque_saturation", "viscous_friction"}, u
+        p = u["local_probe"]
+        assert abs(p["q0"] - case.hidden[0].params["q_d"]) < 3 * p["width"], (p, case.hidden)
+    # the groups: every cause on the joint one-joint, none of them moved already, no other cause there
+    from types import SimpleNamespace as NS
+    a, b, m = (NS(cand=NS(cols=np.array(c))) for c in ([2], [2], [1, 3]))
+    assert _one_joint_groups([a, b, m], []) == {2: [a, b]}
+    assert _one_joint_groups([a, b, m], [a]) == {}
+    assert _one_joint_groups([a, m], [], min_size=2) == {}
+    assert _one_joint_groups([a, b, NS(cand=NS(cols=np.array([2, 4])))], []) == {}
+
+
+def test_a_wrist_joint_of_noise_alone_is_not_unexplained():
+    """HIRO's wrist joints (arm_j4-6): the fine difference-based scale is 0.3-0.5 x their coloured
+    torque noise, so noise alone reached 4 x it (seed 558332: arm_j4 at 4.4 x beside a right
+    answer). Without structure the size is the only evidence, and it is measured against the larger
+    of that scale and the selection's (with its cross-validated level): the answer is exact."""
+    seed, case, d, sc, entries = _seeded_adversarial(558332, "wrist noise")
+    assert sc["exact"], (seed, sc, d.names(), list(entries))
+    if seed == 558332:
+        assert not entries, list(entries)
+
+
 def test_saturation_correction_is_the_actuators_law():
     """θ = 1: the replay's actuator is the hard saturation clip(u, ±L) (the adversarial plant's own
     map); θ = 0.5 loses half of the command beyond L; none: the command itself."""

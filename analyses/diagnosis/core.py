@@ -1539,7 +1539,12 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         progress(f"{c.effect} at {c.where} moved to an unexplained residual: its fit does not carry to the "
                  f"held-out rows (κ = {c.evidence['carry']:.2f})", progress_on)
     if not data.passive and r_sel is not None:
-        for c, kind, p in _beaten_by_probe(causes, rows, r_sel, nf, sigma, ne, gone):
+        group_residual = None
+        if _one_joint_groups(causes, gone, min_size=2):
+            live = [c for c in causes if c not in gone]
+            group_residual = stick_residual(_extended(setup, nominal.sensors, live, rows).residual(rows),
+                                            held or {}, live, nominal.joints)
+        for c, kind, p in _beaten_by_probe(causes, rows, r_sel, nf, sigma, ne, gone, group_residual):
             c.evidence["beaten_by"] = (kind, p)
             gone.append(c)
             progress(f"{c.effect} at {c.where} moved to an unexplained residual: a structure outside the vocabulary "
@@ -1550,14 +1555,20 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
     r_ext = stick_residual(extended.residual(rows), held or {}, causes, nominal.joints)
     sigma_u = getattr(noise_model, "sigma_fine", sigma)  # also a short-period ripple in q removed
     ne_u = getattr(noise_model, "ne_cross", ne)[1] if ne is not None else None
-    unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
+    # the test without structure (the residual alone is UNEXPLAINED_STRONG x its scale) has only the
+    # size as evidence: measured against the larger of the fine scale and the selection's, whose
+    # cross-validated level holds a coloured noise that the difference-based fine scale misses
+    sigma_s = None if data.passive else np.maximum(sigma_u, sigma)
+    unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u, sigma_s)
     sigma_tol = np.zeros(n_dof)
     if unexpl:  # the model's stated uncertainty on those joints, added to the noise scale
         from hiro.analyses.diagnosis.tolerance import tolerance_scale
 
         sigma_tol = tolerance_scale(extended, rows, [nominal.joints.index(u["where"]) for u in unexpl])
         sigma_u = np.sqrt(sigma_u ** 2 + sigma_tol ** 2)
-        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
+        if sigma_s is not None:
+            sigma_s = np.sqrt(sigma_s ** 2 + sigma_tol ** 2)
+        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u, sigma_s)
         for u in unexpl:
             u["model_tolerance"] = float(sigma_tol[nominal.joints.index(u["where"])])
     drop = [] if data.passive else partial_causes(causes, unexpl, nominal.joints)
@@ -1567,7 +1578,7 @@ def _unexplained_verdicts(setup, nominal: Replay, data: Data, causes: list[Cause
         causes = [c for c in causes if c not in drop]
         extended = _extended(setup, nominal.sensors, causes, rows)
         r_ext = stick_residual(extended.residual(rows), held or {}, causes, nominal.joints)
-        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u)
+        unexpl = _unexplained_entries(data, rows, r_ext, nf, sigma_u, nominal.joints, ne, ne_u, sigma_s)
         for u in unexpl:
             tried = [{"effect": c.effect, "where": c.where, "heldout_reduction": c.evidence.get("heldout_reduction")}
                      for c in drop if c.where == u["where"]]
@@ -1586,31 +1597,66 @@ def _alone(c: Cause, causes: list[Cause]) -> bool:
     return not any(o is not c and o.cand is not None and cols & {int(j) for j in o.cand.cols} for o in causes)
 
 
+def _one_joint_groups(causes: list[Cause], skip: list[Cause], min_size: int = 1) -> dict[int, list[Cause]]:
+    """The joints on which every cause is a one-joint cause, none of them in ``skip``, and which no
+    other cause reaches: ``{joint column: [causes]}``, groups of at least ``min_size``."""
+    live = [c for c in causes if c.cand is not None]
+    out: dict[int, list[Cause]] = {}
+    for c in live:
+        if len(c.cand.cols) == 1:
+            out.setdefault(int(c.cand.cols[0]), []).append(c)
+    for c in live:
+        if len(c.cand.cols) != 1:
+            for j in c.cand.cols:
+                out.pop(int(j), None)
+    return {j: g for j, g in out.items() if len(g) >= min_size and not any(c in skip for c in g)}
+
+
+def _probe_words(kind: str, p: dict) -> str:
+    """What a probe of :mod:`hiro.analyses.diagnosis.probes` found, in words with its numbers."""
+    if kind == "reversal_probe":
+        return (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
+                f"F = {p['amplitude']:.3g} N m, a hysteresis)")
+    if kind == "periodic_probe":
+        return f"a torque periodic in time ({p['frequency_hz']:.3g} Hz, {p['amplitude']:.3g} N m)"
+    return (f"a narrow feature at q = {p['q0']:.4g} rad (width {p['width']:.3g} rad, up to {p['amplitude']:.3g} N m: "
+            f"a latch, a detent, a tooth)")
+
+
+#: The probes a named law is held against (:func:`_beaten_by_probe`), in this order.
+BEATING_PROBES = ("reversal_probe", "periodic_probe", "local_probe")
+
+
 def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
-                     skip: list[Cause]) -> list[tuple[Cause, str, dict]]:
-    """The one-joint causes, alone on their joint, that a probe of a structure outside the
-    vocabulary (:mod:`hiro.analyses.diagnosis.probes`: a friction with memory of its last reversal,
-    a torque periodic in time) beats on the held-out rows of the residual ``r`` (n, n_dof) [N·m]
-    without them by more than :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS:
-    the law named fits a part of something it does not describe (a Dahl hysteresis named as a
-    position-dependent torque: held-out reduction 0.31 against the reversal probe's 0.45; a torque
-    periodic in time named as a time delay). Returns ``[(cause, "reversal_probe" or
-    "periodic_probe", probe)]``."""
-    from hiro.analyses.diagnosis.probes import periodic_probe, reversal_probe
+                     skip: list[Cause], group_residual: np.ndarray | None = None) -> list[tuple[Cause, str, dict]]:
+    """The one-joint causes on a joint no other cause reaches that a probe of a structure outside
+    the vocabulary (:mod:`hiro.analyses.diagnosis.probes`: a friction with memory of its last
+    reversal, a torque periodic in time, a narrow feature at one position) beats on the held-out
+    rows of the residual ``r`` (n, n_dof) [N·m] without them by more than
+    :data:`hiro.analyses.diagnosis.verdicts.AMBIGUOUS_HELDOUT` in RMS: the law named fits a part of
+    something it does not describe (a Dahl hysteresis named as a position-dependent torque:
+    held-out reduction 0.31 against the reversal probe's 0.45; a torque periodic in time named as a
+    time delay; a detent named as a saturation beside a viscous friction). Several causes on one
+    joint are held to the probe together: their held-out reduction is that of ``group_residual``
+    (n, n_dof), the residual with every cause, against ``r``. Returns ``[(cause, probe kind, probe)]``."""
+    from hiro.analyses.diagnosis import probes
     from hiro.analyses.diagnosis.verdicts import AMBIGUOUS_HELDOUT
 
     out = []
-    for c in causes:
-        if c in skip or c.cand is None or len(c.cand.cols) != 1 or not _alone(c, causes):
-            continue
-        j = int(c.cand.cols[0])
-        red = c.evidence.get("heldout_reduction")
+    for j, group in _one_joint_groups(causes, skip).items():
+        if len(group) == 1:
+            red = group[0].evidence.get("heldout_reduction")
+        elif group_residual is not None:
+            before = float(np.sum(r[nf:, j] ** 2))
+            red = 1.0 - math.sqrt(float(np.sum(group_residual[nf:, j] ** 2)) / before) if before > 0 else None
+        else:
+            red = None
         if red is None:
             continue
-        for kind, probe in (("reversal_probe", reversal_probe), ("periodic_probe", periodic_probe)):
-            p = probe(rows, r, nf, j, sigma, ne)
+        for kind in BEATING_PROBES:
+            p = getattr(probes, kind)(rows, r, nf, j, sigma, ne)
             if p is not None and 1.0 - p["heldout_reduction"] < (1.0 - AMBIGUOUS_HELDOUT) * (1.0 - red):
-                out.append((c, kind, p))
+                out.extend((c, kind, p) for c in group)
                 break
     return out
 
@@ -1637,14 +1683,8 @@ def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigm
             p, kind = local_probe(rows, r_ext, nf, j, sigma, ne), "local_probe"
         if p is None:
             continue
-        if kind == "reversal_probe":
-            note = (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
-                    f"F = {p['amplitude']:.3g} N m, a hysteresis) takes {100 * p['heldout_reduction']:.0f} % of the "
-                    f"held-out residual; no candidate effect describes it")
-        else:
-            note = (f"a narrow feature at q = {p['q0']:.4g} rad (width {p['width']:.3g} rad, up to {p['amplitude']:.3g} "
-                    f"N m: a latch, a detent, a tooth) takes {100 * p['heldout_reduction']:.0f} % of the held-out "
-                    f"residual; no candidate effect describes it")
+        note = (f"{_probe_words(kind, p)} takes {100 * p['heldout_reduction']:.0f} % of the held-out residual; "
+                f"no candidate effect describes it")
         e = unexplained_entry(rows, r_ext, nf, sigma_u, j, name, ne_u, note=note)
         if e is not None:
             e[kind] = p
@@ -1688,8 +1728,8 @@ def _moved_cause_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, si
                          joints: list[str], ne_held, unexpl: list[dict]) -> list[dict]:
     """The ``unexplained`` entries of the joints of the causes moved out of the answer, those not
     already in ``unexpl`` (whose entries are annotated in place): a law whose fit did not carry
-    (:func:`not_carried`: ``not_carried_by``, with κ) or that the reversal probe describes better
-    (:func:`_beaten_by_reversal`: ``partly_fitted_by``, with ``reversal_probe``)."""
+    (:func:`not_carried`: ``not_carried_by``, with κ) or that a probe describes better
+    (:func:`_beaten_by_probe`: ``partly_fitted_by``, with the probe's fit under its kind)."""
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
 
     have = {u["where"]: u for u in unexpl}
@@ -1706,11 +1746,8 @@ def _moved_cause_entries(gone: list[Cause], rows, r_ext: np.ndarray, nf: int, si
                     f"candidate effect describes")
         else:
             key, tried = "partly_fitted_by", {"effect": c.effect, "where": c.where, "heldout_reduction": red}
-            what = (f"a friction that remembers its last reversal (F = {probe['amplitude']:.3g} N m over "
-                    f"{probe['u_c']:.3g} rad of travel, a hysteresis)" if kind == "reversal_probe" else
-                    f"a torque periodic in time ({probe['frequency_hz']:.3g} Hz, {probe['amplitude']:.3g} N m)")
-            note = (f"{what} takes {100 * probe['heldout_reduction']:.0f} % of the held-out residual, {c.effect} "
-                    f"{100 * red:.0f} %; no candidate effect describes it")
+            note = (f"{_probe_words(kind, probe)} takes {100 * probe['heldout_reduction']:.0f} % of the held-out "
+                    f"residual, {c.effect} {100 * red:.0f} %; no candidate effect describes it")
         for j in idx:
             name = joints[j]
             e = have.get(name) or out.get(name)
@@ -1733,13 +1770,13 @@ def _still_named(ambiguous: list[dict], causes: list[Cause]) -> list[dict]:
 
 
 def _unexplained_entries(data: Data, rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
-                         ne, ne_held) -> list[dict]:
+                         ne, ne_held, sigma_strong: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries of the residual ``r_ext`` after the named causes: those of
     :func:`hiro.analyses.diagnosis.verdicts.unexplained` (``ne_held`` its effective held-out sizes)
     and, on the other joints, a step where the command changes sign (:func:`_command_steps`)."""
     from hiro.analyses.diagnosis.verdicts import unexplained
 
-    unexpl = unexplained(rows, r_ext, nf, sigma, joints, ne_held)
+    unexpl = unexplained(rows, r_ext, nf, sigma, joints, ne_held, sigma_strong)
     return unexpl + _command_steps(data, rows, r_ext, nf, sigma, joints, unexpl, ne, ne_held)
 
 

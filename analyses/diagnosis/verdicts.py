@@ -237,22 +237,24 @@ def periodic_in_time_r2(tf, rf, th, rh) -> tuple[float, int]:
 
 
 def unexplained(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, joints: list[str],
-                n_eff_held: np.ndarray | None = None) -> list[dict]:
+                n_eff_held: np.ndarray | None = None, sigma_strong: np.ndarray | None = None) -> list[dict]:
     """The ``unexplained`` entries (module docstring) of the extended model's residual ``r_ext``."""
     out = []
     for j, name in enumerate(joints):
-        e = unexplained_entry(rows, r_ext, nf, sigma, j, name, n_eff_held)
+        e = unexplained_entry(rows, r_ext, nf, sigma, j, name, n_eff_held, sigma_strong=sigma_strong)
         if e is not None:
             out.append(e)
     return out
 
 
 def unexplained_entry(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, j: int, name: str,
-                      n_eff_held: np.ndarray | None = None, *, note: str | None = None) -> dict | None:
+                      n_eff_held: np.ndarray | None = None, *, note: str | None = None,
+                      sigma_strong: np.ndarray | None = None) -> dict | None:
     """Joint ``j``'s ``unexplained`` entry of the residual ``r_ext`` (n, n_dof) [N·m], or None when
     the residual there is noise (module docstring). ``note``: the entry whatever the thresholds,
     with this reason (a named law that did not carry to the held-out rows,
-    :func:`hiro.analyses.diagnosis.core.not_carried`)."""
+    :func:`hiro.analyses.diagnosis.core.not_carried`). ``sigma_strong`` (n_dof,) [N·m]: the scale
+    of the test without structure (:data:`UNEXPLAINED_STRONG`) where it is larger than ``sigma``."""
     from hiro.analyses.diagnosis.core import _main_frequency, model_load
 
     rh = r_ext[nf:, j]
@@ -272,7 +274,9 @@ def unexplained_entry(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, j: in
     # UNEXPLAINED_RATIO x the noise or its predictable part alone is STRUCTURED_RATIO x the noise
     structured = (r2 >= max(UNEXPLAINED_R2, R2_CHANCE * math.sqrt(2 * nb) / max(n_eff, 1.0))
                   and (ratio >= UNEXPLAINED_RATIO or math.sqrt(max(r2, 0.0)) * ratio >= STRUCTURED_RATIO))
-    if note is None and not structured and max(ratio, ratio_fit) < UNEXPLAINED_STRONG:
+    # without structure the size is the only evidence: against the larger scale when two are given
+    strong = max(float(sigma[j]), float(sigma_strong[j])) if sigma_strong is not None else float(sigma[j])
+    if note is None and not structured and max(ratio, ratio_fit) * float(sigma[j]) < UNEXPLAINED_STRONG * strong:
         return None
     corr = {}
     load = model_load(rows, r_ext, j)[nf:]  # the model's torque, not the measured one
