@@ -37,7 +37,8 @@ R2_CHANCE = 4.0
 STRUCTURED_RATIO = 2.0
 N_BINS = 12
 #: Above this multiple of the noise the held-out residual is unexplained whatever its structure
-#: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnosis.core.noise_model`).
+#: (the noise scale already accounts for coloured noise, :func:`hiro.analyses.diagnosis.core.noise_model`;
+#: the caller may give a larger scale for this test alone, ``sigma_strong`` of :func:`unexplained_entry`).
 UNEXPLAINED_STRONG = 4.0
 #: Fine position bins (a cogging or cable ripple of short period).
 N_FINE_BINS = 48
