@@ -452,6 +452,18 @@ def test_local_probe_finds_a_narrow_feature_and_not_noise():
         assert abs(p["q0"] - case.hidden[0].params["q_d"]) < 3 * p["width"], (p, case.hidden)
 
 
+def test_a_periodic_disturbance_that_nothing_names_is_unexplained_at_its_frequency():
+    """A torque periodic in time on the pendulum (adversarial seed 640093, 9.2 Hz, about 2 x the
+    noise) that no law is fitted to: the periodic probe, tried after the reversal probe on a joint
+    the causes leave, makes the joint ``unexplained`` with the disturbance's frequency (before, only
+    the reversal and the local probe were tried there, and the answer was "nothing")."""
+    seed, case, d, sc, entries = _seeded_adversarial(640093, "periodic, nothing named")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 640093:
+        p = entries["servo"]["periodic_probe"]
+        assert p["frequency_hz"] == pytest.approx(case.hidden[0].params["f"], abs=0.3), p
+
+
 def test_two_laws_on_one_joint_that_a_probe_beats_together_become_unexplained():
     """A detent on HIRO's wrist (arm_j6, adversarial seed 558372, outside the vocabulary) that a
     torque saturation and a viscous friction fitted together (held-out reduction of the pair below

@@ -1623,8 +1623,8 @@ def _probe_words(kind: str, p: dict) -> str:
             f"a latch, a detent, a tooth)")
 
 
-#: The probes a named law is held against (:func:`_beaten_by_probe`), in this order.
-BEATING_PROBES = ("reversal_probe", "periodic_probe", "local_probe")
+#: The probes, in the order they are tried (:func:`_beaten_by_probe`, :func:`_probe_entries`).
+PROBE_KINDS = ("reversal_probe", "periodic_probe", "local_probe")
 
 
 def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
@@ -1653,7 +1653,7 @@ def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: n
             red = None
         if red is None:
             continue
-        for kind in BEATING_PROBES:
+        for kind in PROBE_KINDS:
             p = getattr(probes, kind)(rows, r, nf, j, sigma, ne)
             if p is not None and 1.0 - p["heldout_reduction"] < (1.0 - AMBIGUOUS_HELDOUT) * (1.0 - red):
                 out.extend((c, kind, p) for c in group)
@@ -1662,14 +1662,13 @@ def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: n
 
 
 def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigma_u: np.ndarray, ne_u,
-                      joints: list[str], unexpl: list[dict]) -> list[dict]:
+                   joints: list[str], unexpl: list[dict]) -> list[dict]:
     """``unexplained`` entries where a probe of :mod:`hiro.analyses.diagnosis.probes` explains the
     residual the named causes leave (at the selection's scale ``sigma`` and sizes ``ne``), on the
-    joints not already in ``unexpl``: a friction with a memory of its last reversal
-    (:func:`~hiro.analyses.diagnosis.probes.reversal_probe`) or, where it finds nothing, a narrow
-    feature at one position (:func:`~hiro.analyses.diagnosis.probes.local_probe`); each entry with
-    the probe's fit (``reversal_probe`` or ``local_probe``)."""
-    from hiro.analyses.diagnosis.probes import local_probe, reversal_probe
+    joints not already in ``unexpl``: the first of :data:`PROBE_KINDS` that passes (a friction with
+    a memory of its last reversal, a torque periodic in time, a narrow feature at one position);
+    each entry with the probe's fit under its kind."""
+    from hiro.analyses.diagnosis import probes
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
 
     have = {u["where"] for u in unexpl}
@@ -1677,10 +1676,10 @@ def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigm
     for j, name in enumerate(joints):
         if name in have or rms(r_ext[:nf, j]) < MIN_SNR * sigma[j]:
             continue
-        p = reversal_probe(rows, r_ext, nf, j, sigma, ne)
-        kind = "reversal_probe"
-        if p is None:
-            p, kind = local_probe(rows, r_ext, nf, j, sigma, ne), "local_probe"
+        for kind in PROBE_KINDS:
+            p = getattr(probes, kind)(rows, r_ext, nf, j, sigma, ne)
+            if p is not None:
+                break
         if p is None:
             continue
         note = (f"{_probe_words(kind, p)} takes {100 * p['heldout_reduction']:.0f} % of the held-out residual; "
