@@ -355,6 +355,53 @@ def test_distance_since_reversal_and_the_probe_on_noise():
     assert all(p is not None and p["amplitude"] == pytest.approx(0.03, rel=0.3) for p in found), found
 
 
+def test_maxwell_slip_elements_keep_their_memory_and_the_slip_probe_finds_a_dahl_friction():
+    """slip_states: an element follows the motion until it has deflected by δ, then slips, and a
+    reversal shorter than 2δ leaves it short of the other limit (by hand below). The slip probe
+    finds, with its size, two hysteresis laws that are not its elements on a motion with short
+    reversals inside long strokes, in coloured noise: Dahl's (``dF/dq = σ₀(1 − F s/F_c)``, the
+    adversarial generator's) and a Bouc-Wen hysteresis of exponent 2 (``dF/dq = k (1 − (F/F_c)²)``
+    while loading, ``k`` while unloading: a rounder knee and a stiffer reversal); the noise alone
+    (10 seeds) passes no candidate's bar."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.probes import slip_probe, slip_states
+
+    q = np.array([0.0, 0.1, 0.3, 0.5, 0.4, 0.35, 0.6, 0.0])
+    z = slip_states(q, [0.2])[:, 0] * 0.2
+    assert np.allclose(z, [0.0, 0.1, 0.2, 0.2, 0.1, 0.05, 0.2, -0.2]), z
+    dt = 1e-3
+    t = np.arange(0, 6, dt)
+    q = 0.5 * np.sin(2 * np.pi * 0.4 * t) + 0.03 * np.sin(2 * np.pi * 3.1 * t)  # small reversals on the strokes
+    dq = np.gradient(q, dt)
+    f_c, q_c = 0.03, 0.08
+    F = np.zeros(len(t))
+    B = np.zeros(len(t))
+    for k in range(1, len(t)):  # Dahl, exact per step: F → s F_c exponentially over q_c of travel
+        dqk = q[k] - q[k - 1]
+        s_k = 1.0 if dqk >= 0 else -1.0
+        F[k] = s_k * f_c + (F[k - 1] - s_k * f_c) * np.exp(-abs(dqk) / q_c)
+        load = B[k - 1] * dqk > 0
+        B[k] = B[k - 1] + (f_c / q_c) * dqk * ((1.0 - (B[k - 1] / f_c) ** 2) if load else 1.0)
+    idx = np.arange(0, len(t), 3)
+    fit = idx[(t[idx] % 1.0) < 0.5]
+    held = idx[(t[idx] % 1.0) >= 0.5]
+    order = np.concatenate([fit, held])
+    rows = SimpleNamespace(t=t[order], full_t=t, full_q=q[:, None], full_dq=dq[:, None])
+    nf = len(fit)
+    sigma = np.array([0.01])
+    rng = np.random.default_rng(6)
+    found = []
+    for seed in range(10):
+        noise = lfilter([1.0], [1.0, -0.97], rng.normal(size=len(t)))
+        noise *= 0.01 / np.std(noise)
+        ne = (np.array([nf * 0.03 / 1.97]), np.array([(len(order) - nf) * 0.03 / 1.97]))
+        assert slip_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
+        found.append(slip_probe(rows, (F + noise)[order][:, None], nf, 0, sigma, ne))
+        found.append(slip_probe(rows, (B + noise)[order][:, None], nf, 0, sigma, ne))
+    assert all(p is not None and p["amplitude"] == pytest.approx(f_c, rel=0.3) for p in found), found
+
+
 def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe():
     """Dahl friction on the pendulum (adversarial seed 412463: F_c 0.014 N·m, 2.6 x the noise, 10-20
     effective held-out samples) that nothing named and no binned structure showed above chance: the

@@ -1617,6 +1617,10 @@ def _probe_words(kind: str, p: dict) -> str:
     if kind == "reversal_probe":
         return (f"a friction that remembers its last reversal (from −F to +F over {p['u_c']:.3g} rad of travel, "
                 f"F = {p['amplitude']:.3g} N m, a hysteresis)")
+    if kind == "slip_probe":
+        return (f"a friction with a memory of the motion's history (Maxwell-slip elements, break-away torques "
+                f"{', '.join(f'{x:.3g}' for x in p['F'])} N m over {p['deltas'][0]:.3g}-{p['deltas'][-1]:.3g} rad, "
+                f"a hysteresis)")
     if kind == "periodic_probe":
         return f"a torque periodic in time ({p['frequency_hz']:.3g} Hz, {p['amplitude']:.3g} N m)"
     return (f"a narrow feature at q = {p['q0']:.4g} rad (width {p['width']:.3g} rad, up to {p['amplitude']:.3g} N m: "
@@ -1624,7 +1628,7 @@ def _probe_words(kind: str, p: dict) -> str:
 
 
 #: The probes, in the order they are tried (:func:`_beaten_by_probe`, :func:`_probe_entries`).
-PROBE_KINDS = ("reversal_probe", "periodic_probe", "local_probe")
+PROBE_KINDS = ("reversal_probe", "slip_probe", "periodic_probe", "local_probe")
 
 
 def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,

@@ -1,5 +1,6 @@
 """Probes of structures outside the vocabulary for the ``unexplained`` verdict: a friction with a
-memory of its last reversal (:func:`reversal_probe`), a torque periodic in time
+memory of its last reversal (:func:`reversal_probe`) or of its history (Maxwell-slip elements,
+:func:`slip_probe`), a torque periodic in time
 (:func:`periodic_probe`) and a local feature at one position (:func:`local_probe`). Each is fitted
 like a candidate and held to a candidate's bar; none is ever named as a cause.
 
@@ -111,6 +112,53 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     _, u_c, th, g = best
     st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2)
     return None if st is None else {"u_c": u_c, "amplitude": th, **st}
+
+
+def slip_states(q: np.ndarray, deltas) -> np.ndarray:
+    """The states of Maxwell-slip elements driven by the position series ``q`` (m,) [rad] in time
+    order, each over its own deflection limit ``δ_i`` (``deltas``, [rad]) and normalised by it:
+    ``z_i ← clip(z_i + Δq, −δ_i, δ_i)``, returned as ``z_i/δ_i`` (m, len(deltas)), 0 at the start.
+    An element follows the motion elastically until it has deflected by ``δ_i`` and then slips; it
+    keeps its state through a reversal shorter than ``2δ_i`` (a non-local memory)."""
+    q = np.asarray(q, float)
+    out = np.zeros((len(q), len(deltas)))
+    dq = np.diff(q, prepend=q[:1]).tolist()
+    for i, d in enumerate(deltas):
+        z, col = 0.0, [0.0] * len(dq)
+        for k, step in enumerate(dq):
+            z = min(d, max(-d, z + step))
+            col[k] = z
+        out[:, i] = np.asarray(col) / d
+    return out
+
+
+def slip_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+    """A friction with a memory of the motion's history, as a **generalized Maxwell-slip** model
+    (Lampaert, Al-Bender and Swevers 2003; Al-Bender, Lampaert and Swevers 2005): elasto-slip
+    elements in parallel, element ``i`` of deflection limit ``δ_i`` (:data:`U_C_FRACTIONS` of the
+    joint's range) and break-away torque ``F_i ≥ 0``, ``τ = Σ F_i z_i/δ_i`` (:func:`slip_states`).
+    Linear in ``F`` (non-negative least squares on the fit rows), five parameters, held to a
+    candidate's bar on joint ``j``'s residual ``r`` (n, n_dof) [N·m]. Unlike :func:`reversal_probe`
+    an element does not restart at every reversal: a short reversal inside a long stroke leaves
+    most of the friction where it was (a Preisach-like memory). ``{"deltas", "F", "amplitude",
+    "snr", "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` or None."""
+    from scipy.optimize import nnls
+
+    if len(rows.full_t) < 2 or len(rows.full_q) != len(rows.full_t) or nf < 10 or len(r) - nf < 10:
+        return None
+    span = float(np.ptp(rows.full_q[:, j]))
+    if span <= 0:
+        return None
+    deltas = [f * span for f in U_C_FRACTIONS]
+    k = np.clip(np.searchsorted(rows.full_t, rows.t), 0, len(rows.full_t) - 1)
+    X = slip_states(rows.full_q[:, j], deltas)[k]
+    y = r[:, j]
+    F, _ = nnls(X[:nf], y[:nf])
+    if not np.any(F > 0):
+        return None
+    contrib = X @ F
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, len(deltas))
+    return None if st is None else {"deltas": deltas, "F": F.tolist(), "amplitude": float(np.sum(F)), **st}
 
 
 def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
