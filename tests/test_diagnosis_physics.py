@@ -402,6 +402,17 @@ def test_maxwell_slip_elements_keep_their_memory_and_the_slip_probe_finds_a_dahl
     assert all(p is not None and p["amplitude"] == pytest.approx(f_c, rel=0.3) for p in found), found
 
 
+def test_a_dahl_friction_on_a_finger_that_nothing_names_is_flagged_by_the_slip_probe():
+    """A Dahl friction on a HIRO finger joint (adversarial seed 558320, middle_j2) that no law and
+    neither the reversal probe nor a binned structure took: the slip probe (Maxwell-slip elements)
+    makes the joint ``unexplained``, its break-away torques summing to within a factor 2 of F_c."""
+    seed, case, d, sc, entries = _seeded_adversarial(558320, "slip")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 558320:
+        p = entries["middle_j2"]["slip_probe"]
+        assert 0.5 < p["amplitude"] / case.hidden[0].params["F_c"] < 2.0, (p, case.hidden)
+
+
 def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe():
     """Dahl friction on the pendulum (adversarial seed 412463: F_c 0.014 N·m, 2.6 x the noise, 10-20
     effective held-out samples) that nothing named and no binned structure showed above chance: the
