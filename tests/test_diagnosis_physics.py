@@ -320,11 +320,31 @@ def test_a_law_that_does_not_carry_becomes_unexplained():
         assert u["not_carried_by"][0]["carry"] < 0.5 and not d.causes, (u, d.names())
 
 
+def _interleaved_rows(t, q, dq, block):
+    """A one-joint motion in the probes' layout: every third sample, the first half of each block
+    fitted and the second held out; the effective sizes are those of AR(1) noise with a = 0.97,
+    n (1 − a)/(1 + a). Returns (rows, order, n_fit, (n_eff fit, n_eff held))."""
+    from types import SimpleNamespace
+
+    idx = np.arange(0, len(t), 3)
+    fit = idx[(t[idx] % block) < block / 2]
+    held = idx[(t[idx] % block) >= block / 2]
+    order = np.concatenate([fit, held])
+    rows = SimpleNamespace(t=t[order], full_t=t, full_q=q[:, None], full_dq=dq[:, None])
+    nf = len(fit)
+    ne = (np.array([nf * 0.03 / 1.97]), np.array([(len(order) - nf) * 0.03 / 1.97]))
+    return rows, order, nf, ne
+
+
+def _ar1_noise(rng, n, rms=0.01, a=0.97):
+    """Coloured torque noise: AR(1) with coefficient ``a``, scaled to ``rms``."""
+    noise = lfilter([1.0], [1.0, -a], rng.normal(size=n))
+    return noise * (rms / np.std(noise))
+
+
 def test_distance_since_reversal_and_the_probe_on_noise():
     """since_reversal on a triangle wave is the travel since the last turning point; the reversal
     probe finds a Dahl-like friction in coloured noise and nothing in the noise alone (10 seeds)."""
-    from types import SimpleNamespace
-
     from hiro.analyses.diagnosis.probes import reversal_probe, reversal_regressor, since_reversal
 
     dt = 1e-3
@@ -336,19 +356,12 @@ def test_distance_since_reversal_and_the_probe_on_noise():
     assert up[k] == 1 and u[k] == pytest.approx(0.75, abs=0.01)
     k = np.searchsorted(t, 1.4)  # downwards since t = 0.5 s (q = +0.5)
     assert up[k] == 0 and u[k] == pytest.approx(0.9, abs=0.01)
-    idx = np.arange(0, len(t), 3)
-    fit = idx[(t[idx] % 2.0) < 1.0]  # interleaved blocks, both directions in each part
-    held = idx[(t[idx] % 2.0) >= 1.0]
-    order = np.concatenate([fit, held])
-    rows = SimpleNamespace(t=t[order], full_t=t, full_q=q[:, None], full_dq=dq[:, None])
-    nf = len(fit)
+    rows, order, nf, ne = _interleaved_rows(t, q, dq, block=2.0)  # both directions in each part
     sigma = np.array([0.01])
     rng = np.random.default_rng(5)
     found = []
     for seed in range(10):
-        noise = lfilter([1.0], [1.0, -0.97], rng.normal(size=len(t)))
-        noise *= 0.01 / np.std(noise)
-        ne = (np.array([nf * 0.03 / 1.97]), np.array([(len(order) - nf) * 0.03 / 1.97]))
+        noise = _ar1_noise(rng, len(t))
         assert reversal_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
         dahl = 0.03 * reversal_regressor(u, up, 0.1)
         found.append(reversal_probe(rows, (dahl + noise)[order][:, None], nf, 0, sigma, ne))
@@ -363,8 +376,6 @@ def test_maxwell_slip_elements_keep_their_memory_and_the_slip_probe_finds_a_dahl
     adversarial generator's) and a Bouc-Wen hysteresis of exponent 2 (``dF/dq = k (1 − (F/F_c)²)``
     while loading, ``k`` while unloading: a rounder knee and a stiffer reversal); the noise alone
     (10 seeds) passes no candidate's bar."""
-    from types import SimpleNamespace
-
     from hiro.analyses.diagnosis.probes import slip_probe, slip_states
 
     q = np.array([0.0, 0.1, 0.3, 0.5, 0.4, 0.35, 0.6, 0.0])
@@ -383,19 +394,12 @@ def test_maxwell_slip_elements_keep_their_memory_and_the_slip_probe_finds_a_dahl
         F[k] = s_k * f_c + (F[k - 1] - s_k * f_c) * np.exp(-abs(dqk) / q_c)
         load = B[k - 1] * dqk > 0
         B[k] = B[k - 1] + (f_c / q_c) * dqk * ((1.0 - (B[k - 1] / f_c) ** 2) if load else 1.0)
-    idx = np.arange(0, len(t), 3)
-    fit = idx[(t[idx] % 1.0) < 0.5]
-    held = idx[(t[idx] % 1.0) >= 0.5]
-    order = np.concatenate([fit, held])
-    rows = SimpleNamespace(t=t[order], full_t=t, full_q=q[:, None], full_dq=dq[:, None])
-    nf = len(fit)
+    rows, order, nf, ne = _interleaved_rows(t, q, dq, block=1.0)
     sigma = np.array([0.01])
     rng = np.random.default_rng(6)
     found = []
     for seed in range(10):
-        noise = lfilter([1.0], [1.0, -0.97], rng.normal(size=len(t)))
-        noise *= 0.01 / np.std(noise)
-        ne = (np.array([nf * 0.03 / 1.97]), np.array([(len(order) - nf) * 0.03 / 1.97]))
+        noise = _ar1_noise(rng, len(t))
         assert slip_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
         found.append(slip_probe(rows, (F + noise)[order][:, None], nf, 0, sigma, ne))
         found.append(slip_probe(rows, (B + noise)[order][:, None], nf, 0, sigma, ne))
@@ -440,8 +444,7 @@ def test_periodic_probe_finds_a_torque_periodic_in_time_and_not_noise():
     ne = (np.array([nf * 0.05]), np.array([(len(t) - nf) * 0.05]))
     rng = np.random.default_rng(8)
     for seed in range(10):
-        noise = lfilter([1.0], [1.0, -0.9], rng.normal(size=len(t)))
-        noise *= 0.01 / np.std(noise)
+        noise = _ar1_noise(rng, len(t), a=0.9)
         assert periodic_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
         wave = 0.02 * np.sqrt(2) * np.sin(2 * np.pi * 7.0 * t + 0.3)
         p = periodic_probe(rows, (wave + noise)[order][:, None], nf, 0, sigma, ne)
@@ -497,8 +500,7 @@ def test_local_probe_finds_a_narrow_feature_and_not_noise():
     rng = np.random.default_rng(4)
     w = np.ptp(q) / 60
     for seed in range(10):
-        noise = lfilter([1.0], [1.0, -0.9], rng.normal(size=len(t)))
-        noise *= 0.01 / np.std(noise)
+        noise = _ar1_noise(rng, len(t), a=0.9)
         assert local_probe(rows, noise[:, None], nf, 0, sigma, ne) is None, seed
         x = (q - 0.2) / w
         p = local_probe(rows, (-0.12 * x * np.exp(0.5 * (1 - x * x)) + noise)[:, None], nf, 0, sigma, ne)
