@@ -121,6 +121,61 @@ def simulate_blocks(bam_model, bam_simulate, params: dict | Path, logs: list[Pat
             "per_log": {Path(p).name: float(np.sqrt(np.mean(np.square(e)))) for p, e in zip(logs, errs) if e}}
 
 
+#: The four M1 parameters an output-error refit in BAM's simulator frees (:func:`refit_m1`), with
+#: their bounds: ``armature`` [kg·m²], ``friction_base`` [N·m], ``friction_viscous`` [N·m·s/rad],
+#: ``q_offset`` [rad]; kt, R and the actuator stay the published ones (they act only when powered).
+M1_FREE = ("armature", "friction_base", "friction_viscous", "q_offset")
+M1_BOUNDS = ((1e-5, 0.0, 0.0, -0.2), (1e-2, 0.1, 0.05, 0.2))
+
+
+def refit_m1(bam_model, bam_simulate, base: dict | Path, logs: list[Path]) -> dict:
+    """BAM's M1 with its four free parameters (:data:`M1_FREE`) refitted, in BAM's own simulator,
+    to the free swings of ``logs`` (one log, or several together): the output error
+    ``q_BAM(t_k) − q̂(t_k)`` over each log's whole free swing, each started from its measured state
+    (the ``"all"`` windows of :func:`hiro.analyses.diagnosis.replay.forward_windows`), minimised by
+    ``scipy.optimize.least_squares`` within :data:`M1_BOUNDS` from the published values.
+
+    This asks what the swings alone say in the integrator and model for which BAM's parameters
+    were identified (BAM fitted them on many logs of one servo, actuated ones too), and so how far
+    any estimator fitted on these swings can come to the published armature. Returns the fitted
+    parameters, the armature's ratio to the published one, the RMS [rad] with the published and
+    with the refitted parameters, and the rows."""
+    from scipy.optimize import least_squares
+
+    from hiro.analyses.bam import import_bam as read_bam
+    from hiro.analyses.diagnosis.replay import forward_windows, prepare
+
+    if isinstance(base, (str, Path)):
+        base = json.loads(Path(base).read_text(encoding="utf-8"))
+    runs = []
+    for p in logs:
+        d = prepare(read_bam(p), ["servo"])
+        runs.append((d, forward_windows(d, "all"), _bam_log_header(p)))
+
+    def error(x: np.ndarray) -> np.ndarray:
+        model = bam_model.load_model_from_dict(dict(base, **dict(zip(M1_FREE, map(float, x)))))
+        sim = bam_simulate.Simulator(model)
+        out = []
+        for d, windows, head in runs:
+            model.actuator.load_log(head)
+            for a, b in windows:
+                sim.reset(float(d.full_q[a, 0]), float(d.full_dq[a, 0]))
+                for k in range(a + 1, b):
+                    sim.step(0.0, False, d.dt)
+                    out.append(float(sim.q) - float(d.full_q[k, 0]))
+        return np.asarray(out)
+
+    x0 = np.array([float(base[k]) for k in M1_FREE])
+    try:
+        e0 = error(x0)
+        fit = least_squares(error, x0, bounds=M1_BOUNDS, diff_step=1e-3)
+    except Exception as exc:  # noqa: BLE001
+        raise BamUnavailable(f"BAM's simulator failed: {type(exc).__name__}: {exc}") from None
+    return {"params": dict(zip(M1_FREE, map(float, fit.x))), "armature_ratio": float(fit.x[0] / x0[0]),
+            "rms_published": float(np.sqrt(np.mean(e0 ** 2))), "rms_refitted": float(np.sqrt(np.mean(fit.fun ** 2))),
+            "rows": int(len(fit.fun))}
+
+
 def m1_params_of_causes(causes, base: dict) -> dict | None:
     """hiro's causes as a BAM M1 parameter dict (``base``: kt, R, actuator), or ``None`` when a
     cause has no M1 counterpart (a spring, a torque offset, ...). Armature: hiro's added rotor
@@ -145,8 +200,9 @@ def m1_params_of_causes(causes, base: dict) -> dict | None:
 def reference(bam_path: str | Path | None = None, logs: list[Path] | None = None) -> dict:
     """Every published xl330 model of BAM (M1-M6) in BAM's simulator on the held-out blocks of
     ``hiro diagnose`` on both BAM free swings, beside hiro's own diagnosis (DART) and BAM's M1 in
-    the DART model (``--baseline``) on the same blocks; and hiro's causes in BAM's simulator when
-    they are all M1 terms."""
+    the DART model (``--baseline``) on the same blocks; hiro's causes in BAM's simulator when
+    they are all M1 terms; and M1's four free parameters refitted in BAM's simulator to each swing
+    and to both (:func:`refit_m1`)."""
     from hiro.analyses.bam import DATA, drop_logs, import_bam as read_bam
     from hiro.analyses.diagnosis import diagnose
 
@@ -173,4 +229,6 @@ def reference(bam_path: str | Path | None = None, logs: list[Path] | None = None
     p = m1_params_of_causes(d.causes, m1)
     out["hiro_in_bam"] = (simulate_blocks(bam_model, bam_simulate, p, logs, data, windows, which) if p is not None
                           else "not an M1 set of causes: " + ", ".join(out["hiro_in_dart"]["causes"]))
+    sets = [[q] for q in logs] + ([logs] if len(logs) > 1 else [])
+    out["m1_refit_in_bam"] = {"+".join(q.name for q in ls): refit_m1(bam_model, bam_simulate, m1, ls) for ls in sets}
     return out

@@ -5,7 +5,9 @@ BAM's own simulator (:mod:`hiro.analyses.bam_reference`).
 * BAM's published M1 in the DART model (``--baseline``), same blocks;
 * with ``--bam-simulator PATH`` (a checkout of github.com/Rhoban/bam: the folder that holds the
   ``bam`` package; default ``$HIRO_BAM_PATH``, else an installed ``bam``): every published xl330
-  model M1-M6 in BAM's simulator on the same blocks, and hiro's causes there when they are M1 terms.
+  model M1-M6 in BAM's simulator on the same blocks, hiro's causes there when they are M1 terms, and
+  M1's four free parameters (armature, Coulomb, viscous, offset) refitted there to each swing alone
+  and to both (what these swings say of the armature in BAM's own integrator).
   Without BAM the figures say why it could not run.
 """
 
@@ -40,6 +42,11 @@ def run(args) -> dict:
                 out[f"{key}_{_kp(name)}_rad"] = x
         elif key == "hiro_in_bam":
             out[key] = v
+    for names, f in ref.get("m1_refit_in_bam", {}).items():  # what the swings alone say in BAM's own simulator
+        label = "+".join(_kp(n) for n in names.split("+"))
+        out[f"m1_refit_in_bam_{label}_armature_vs_published_pct"] = 100.0 * (f["armature_ratio"] - 1.0)
+        out[f"m1_refit_in_bam_{label}"] = ", ".join(f"{k} {x:.4g}" for k, x in f["params"].items()) + (
+            f"; whole-swing RMS {f['rms_published']:.4f} rad published, {f['rms_refitted']:.4f} refitted")
     out["hiro_causes"] = ", ".join(ref["hiro_in_dart"]["causes"])
     return out
 

@@ -61,3 +61,21 @@ def test_bam_m1_in_bams_simulator_and_in_dart_agree_on_the_same_blocks():
     for name, v in bam["per_log"].items():
         assert v == pytest.approx(dart["per_log"][name], rel=0.5), (name, v, dart)
     assert ref["hiro_in_dart"]["heldout_rms"] <= bam["heldout_rms"]
+
+
+@pytest.mark.skipif(not os.environ.get("HIRO_BAM_PATH"), reason="HIRO_BAM_PATH names no BAM checkout")
+def test_m1_refitted_in_bams_simulator_fits_each_swing_better_than_published():
+    """An output-error refit of M1's four parameters in BAM's simulator lowers each swing's
+    whole-swing error below the published parameters' and stays inside its bounds: the refit is
+    what the README compares hiro's armature with."""
+    from hiro.analyses.bam import drop_logs
+    from hiro.analyses.bam_reference import M1_BOUNDS, M1_FREE, import_bam, refit_m1
+
+    bam_model, bam_simulate = import_bam(os.environ["HIRO_BAM_PATH"])
+    from hiro.analyses.bam import DATA
+
+    for log in drop_logs():
+        f = refit_m1(bam_model, bam_simulate, DATA / "params" / "m1.json", [log])
+        assert f["rms_refitted"] < 0.8 * f["rms_published"], (log.name, f)
+        for k, lo, hi in zip(M1_FREE, *M1_BOUNDS):
+            assert lo <= f["params"][k] <= hi, (k, f)
