@@ -417,6 +417,19 @@ def test_a_dahl_friction_on_a_finger_that_nothing_names_is_flagged_by_the_slip_p
         assert 0.5 < p["amplitude"] / case.hidden[0].params["F_c"] < 2.0, (p, case.hidden)
 
 
+def test_a_probe_below_a_candidates_snr_flags_a_joint_that_nothing_names():
+    """A slow Dahl friction on the pendulum (adversarial seed 700012: F_c 0.012 N·m, q_c 0.27 rad)
+    that nothing named: the slip probe takes 57 % of the held-out residual at an SNR of 1.40, below
+    a candidate's MIN_SNR and above the flagging bar PROBE_MIN_SNR, and the servo is ``unexplained``."""
+    from hiro.analyses.diagnosis.core import MIN_SNR, PROBE_MIN_SNR
+
+    seed, case, d, sc, entries = _seeded_adversarial(700012, "probe snr")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+    if seed == 700012:
+        kind = next(k for k in ("reversal_probe", "slip_probe", "periodic_probe", "local_probe") if k in entries["servo"])
+        assert PROBE_MIN_SNR <= entries["servo"][kind]["snr"] < MIN_SNR, entries["servo"]
+
+
 def test_a_hysteresis_below_the_binned_structure_is_found_by_the_reversal_probe():
     """Dahl friction on the pendulum (adversarial seed 412463: F_c 0.014 N·m, 2.6 x the noise, 10-20
     effective held-out samples) that nothing named and no binned structure showed above chance: the

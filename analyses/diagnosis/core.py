@@ -1629,6 +1629,17 @@ def _probe_words(kind: str, p: dict) -> str:
 
 #: The probes, in the order they are tried (:func:`_beaten_by_probe`, :func:`_probe_entries`).
 PROBE_KINDS = ("reversal_probe", "slip_probe", "periodic_probe", "local_probe")
+#: The SNR of a probe's fit that flags a joint no cause explains (:func:`_probe_entries`), below a
+#: candidate's :data:`MIN_SNR`: the joint has passed :data:`MIN_SNR` already (its residual on the
+#: fit rows), and the probe answers only whether that residual has a structure that carries to the
+#: held-out rows (the bar's ΔBIC, held-out log-likelihood and reduction), not whether a law can be
+#: named. Measured on 562 adversarial draws and 40 clean logs (seeds 412400, 558300, 640000, 680000
+#: (first 62), 700000, 731200; 908000): where nothing outside the vocabulary was hidden, no probe
+#: with a held-out reduction above 0.1 had an SNR above 1.08 (the largest reduction, 0.30, at SNR
+#: 0.29); the three effects outside it that every probe missed on SNR alone were at 1.40-1.49 with
+#: reductions 0.43-0.65 (two detents, 640076/640092; a Dahl friction, 700012). A probe held
+#: against a named law (:func:`_beaten_by_probe`) keeps :data:`MIN_SNR`.
+PROBE_MIN_SNR = 1.25
 
 
 def _beaten_by_probe(causes: list[Cause], rows, r: np.ndarray, nf: int, sigma: np.ndarray, ne,
@@ -1681,7 +1692,7 @@ def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigm
         if name in have or rms(r_ext[:nf, j]) < MIN_SNR * sigma[j]:
             continue
         for kind in PROBE_KINDS:
-            p = getattr(probes, kind)(rows, r_ext, nf, j, sigma, ne)
+            p = getattr(probes, kind)(rows, r_ext, nf, j, sigma, ne, min_snr=PROBE_MIN_SNR)
             if p is not None:
                 break
         if p is None:

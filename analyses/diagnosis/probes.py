@@ -33,20 +33,20 @@ U_C_FRACTIONS = (0.02, 0.05, 0.1, 0.2, 0.35)
 
 
 def held_to_the_bar(y: np.ndarray, contrib: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne, k: int,
-                    wave: np.ndarray | None = None) -> dict | None:
+                    wave: np.ndarray | None = None, min_snr: float | None = None) -> dict | None:
     """A probe's evidence as a candidate's: :func:`hiro.analyses.diagnosis.core._stats` of joint
     ``j``'s residual ``y`` (n,) [N·m] without and with the probe's ``contrib`` (n,) (``k``
     parameters, ``ne`` the selection's effective sizes or None) and ``snr``, the RMS on the fit rows
     of ``wave`` (``contrib`` when None) over ``sigma[j]``; ``{"snr", "delta_bic",
     "heldout_delta_loglik", "heldout_reduction"}`` when it passes :func:`core._eligible` and
-    ``MIN_SNR``, else None."""
+    ``min_snr`` (``core.MIN_SNR`` when None), else None."""
     from hiro.analyses.diagnosis.core import MIN_SNR, _eligible, _stats
 
     sizes = None if ne is None else (np.asarray(ne[0])[[j]], np.asarray(ne[1])[[j]])
     st = _stats(y[:, None], (y - contrib)[:, None], np.array([0]), nf, np.asarray(sigma)[[j]], k, sizes)
     w = contrib[:nf] if wave is None else wave
     snr = float(np.sqrt(np.mean(w ** 2)) / sigma[j])
-    if not (_eligible(st, k, len(y) - nf) and snr >= MIN_SNR):
+    if not (_eligible(st, k, len(y) - nf) and snr >= (MIN_SNR if min_snr is None else min_snr)):
         return None
     return {"snr": snr, **{key: float(v) for key, v in st.items()}}
 
@@ -83,11 +83,13 @@ def reversal_regressor(u: np.ndarray, up: np.ndarray, u_c: float) -> np.ndarray:
     return (2.0 * up - 1.0) * (1.0 - 2.0 * np.exp(-u / u_c))
 
 
-def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None,
+                   min_snr: float | None = None) -> dict | None:
     """The probe on joint ``j``'s residual ``r`` (n, n_dof) [N·m] (fit rows first, ``nf`` of them):
     ``{"u_c", "amplitude", "snr", "delta_bic", "heldout_delta_loglik", "heldout_reduction"}`` when it
     passes a candidate's bar, else None. ``sigma`` (n_dof,) [N·m] the noise scale, ``ne`` the
-    effective sample sizes ``(fit, held)`` (n_dof,) each (the selection's)."""
+    effective sample sizes ``(fit, held)`` (n_dof,) each (the selection's); ``min_snr`` the bar's
+    SNR (:func:`held_to_the_bar`; every probe takes it)."""
     if len(rows.full_t) < 2 or len(rows.full_q) != len(rows.full_t):
         return None
     span = float(np.ptp(rows.full_q[:, j]))
@@ -110,7 +112,7 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
     if best is None:
         return None
     _, u_c, th, g = best
-    st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2)
+    st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2, min_snr=min_snr)
     return None if st is None else {"u_c": u_c, "amplitude": th, **st}
 
 
@@ -132,7 +134,8 @@ def slip_states(q: np.ndarray, deltas) -> np.ndarray:
     return out
 
 
-def slip_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+def slip_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None,
+               min_snr: float | None = None) -> dict | None:
     """A friction with a memory of the motion's history, as a **generalized Maxwell-slip** model
     (Lampaert, Al-Bender and Swevers 2003; Al-Bender, Lampaert and Swevers 2005): elasto-slip
     elements in parallel, element ``i`` of deflection limit ``δ_i`` (:data:`U_C_FRACTIONS` of the
@@ -157,11 +160,12 @@ def slip_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None)
     if not np.any(F > 0):
         return None
     contrib = X @ F
-    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, len(deltas))
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, len(deltas), min_snr=min_snr)
     return None if st is None else {"deltas": deltas, "F": F.tolist(), "amplitude": float(np.sum(F)), **st}
 
 
-def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None,
+                   min_snr: float | None = None) -> dict | None:
     """A torque periodic in **time** (a disturbance unrelated to the motion, outside the vocabulary)
     on joint ``j``'s residual ``r`` (n, n_dof) [N·m]: the best sinusoid of
     :func:`hiro.analyses.diagnosis.verdicts.best_sinusoid` (2-50 Hz, above the excitation's
@@ -178,7 +182,7 @@ def periodic_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
         return None
     contrib = pred(rows.t)
     wave = contrib[:nf] - float(np.mean(contrib[:nf]))  # the SNR of the sinusoid, not of its constant
-    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4, wave)
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4, wave, min_snr)
     if st is None:
         return None
     return {"frequency_hz": float(pred.frequency), "amplitude": float(np.sqrt(2.0) * np.sqrt(np.mean(wave ** 2))), **st}
@@ -198,7 +202,8 @@ def local_columns(q: np.ndarray, q0: float, w: float) -> np.ndarray:
     return np.column_stack([g, x * g * np.exp(0.5)])
 
 
-def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None) -> dict | None:
+def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None,
+                min_snr: float | None = None) -> dict | None:
     """A narrow feature at one position on joint ``j``'s residual ``r`` (n, n_dof) [N·m]: the
     position (a grid of half widths over the range the fit rows cover) and the width
     (:data:`LOCAL_WIDTHS` of the range) that fit the fit rows best, then held to a candidate's bar
@@ -228,5 +233,5 @@ def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None
         return None
     _, q0, w, th = best
     contrib = local_columns(q, q0, w) @ th
-    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4)
+    st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4, min_snr=min_snr)
     return None if st is None else {"q0": float(q0), "width": float(w), "amplitude": float(np.max(np.abs(contrib))), **st}
