@@ -72,11 +72,15 @@ class _Actuator(EffectType):
             if not np.any(u != 0):
                 continue
             levels = self.grid_levels(u)
+            fine = self.refined_level(ctx, j, levels)
+            # the fitted level first: a grid level whose column is its twin (correlation > 0.999,
+            # core._twin) is then the one dropped, not the fitted one (700059: a finger limit of
+            # 0.0433 N·m refined to 0.0430 was dropped as the twin of the grid's 0.0460, and the
+            # 6 % error left a structured rest 2.4 x the noise on a wound-up command)
+            if fine is not None and round(fine, 12) not in {round(x, 12) for x in levels}:
+                levels = [fine] + levels
             for lev in levels:
                 out.append(_local(ctx, self.name, j, [self.phi(u, lev)], 2, {self.level_name: lev}))
-            fine = self.refined_level(ctx, j, levels)
-            if fine is not None and round(fine, 12) not in {round(x, 12) for x in levels}:
-                out.append(_local(ctx, self.name, j, [self.phi(u, fine)], 2, {self.level_name: fine}))
         return out
 
     def grid_levels(self, u: np.ndarray) -> list[float]:
