@@ -245,6 +245,19 @@ def test_torque_saturation_is_named_with_its_limit():
     assert not d.unexplained, (s, d.unexplained)
 
 
+def test_a_fitted_saturation_level_is_kept_over_its_grid_twin():
+    """A finger's torque limit under a wound-up command (adversarial seed 700059: ring_j2, L = 0.0433
+    N·m): the level fitted between the grid's neighbours (0.0430) and the grid level 0.0460 have
+    regressors correlated above 0.999, and the twin test kept the first built, the grid's; a 6 %
+    high limit left a rest 2.4 x the noise structured in τ (``unexplained``). The fitted level is
+    now built first: named within 2 %, nothing unexplained."""
+    seed, case, d, sc, entries = _seeded_adversarial(700059, "saturation level")
+    assert sc["exact"], (seed, sc)
+    if seed == 700059:
+        got = d.causes[0].params["limit"]
+        assert got == pytest.approx(case.hidden[0].params["limit"], rel=0.02), (got, case.hidden)
+
+
 @pytest.mark.parametrize("effect", ["periodic_disturbance", "detent", "hysteresis_friction"])
 def test_outside_the_vocabulary_is_unexplained_not_a_wrong_cause(effect):
     """Effects no law of the vocabulary draws (a torque periodic in time, a detent narrower than the
@@ -493,6 +506,42 @@ def test_friction_asymmetry_and_offset_plus_coulomb_are_ambiguous():
         a = [x for x in d.ambiguous if x["kept"][0]["effect"] == "friction_asymmetry"]
         assert a and {x["effect"] for x in a[0]["alternative"]} == {"torque_offset", "coulomb_friction"}, d.ambiguous
         assert "rest" in a[0]["separating_experiment"]
+
+
+def test_a_dead_band_named_as_a_mass_error_becomes_unexplained():
+    """An actuator dead band on the pendulum (adversarial seed 790069, δ = 0.0104 N·m, outside the
+    vocabulary) was named as a mass error: the load-sign probe beats it on the held-out rows, and
+    the servo is ``unexplained`` with nothing named there."""
+    seed, case, d, sc, entries = _seeded_adversarial(790069, "dead band")
+    assert sc["outside_ok"] and sc["exact"], (seed, sc)
+
+
+def test_load_sign_probe_finds_a_dead_band_and_not_noise():
+    """load_sign_probe: an actuator dead band (it delivers ``sign(u) max(|u| − δ, 0)`` of its command
+    ``u``) leaves ``sign(u) min(|u|, δ)`` in the residual; in coloured noise of half its size the
+    probe finds it with δ within 30 %; the noise alone (10 seeds) passes no candidate's bar; a
+    passive joint (no command) is not probed."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.probes import load_sign_probe
+
+    t = np.arange(0, 6, 2e-3)
+    u = 0.3 * np.sin(2 * np.pi * 0.45 * t) + 0.1 * np.sin(2 * np.pi * 1.3 * t + 1.0)  # the command [N m]
+    delta = 0.03
+    band = np.sign(u) * np.minimum(np.abs(u), delta)  # what the actuator does not deliver
+    nf = len(t) // 2
+    order = np.concatenate([np.arange(0, len(t), 2), np.arange(1, len(t), 2)])  # interleaved rows
+    rows = SimpleNamespace(t=t[order], tau=u[order][:, None])
+    sigma = np.array([0.015])
+    ne = (np.array([nf * 0.05]), np.array([(len(t) - nf) * 0.05]))
+    rng = np.random.default_rng(9)
+    for seed in range(10):
+        noise = _ar1_noise(rng, len(t), rms=0.015, a=0.9)
+        assert load_sign_probe(rows, noise[order][:, None], nf, 0, sigma, ne) is None, seed
+        p = load_sign_probe(rows, (band + noise)[order][:, None], nf, 0, sigma, ne)
+        assert p is not None and p["amplitude"] == pytest.approx(delta, rel=0.3), (seed, p)
+    passive = SimpleNamespace(t=rows.t, tau=np.zeros_like(rows.tau))
+    assert load_sign_probe(passive, (band + noise)[order][:, None], nf, 0, sigma, ne) is None
 
 
 def test_local_probe_finds_a_narrow_feature_and_not_noise():

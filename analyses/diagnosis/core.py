@@ -1623,12 +1623,15 @@ def _probe_words(kind: str, p: dict) -> str:
                 f"a hysteresis)")
     if kind == "periodic_probe":
         return f"a torque periodic in time ({p['frequency_hz']:.3g} Hz, {p['amplitude']:.3g} N m)"
+    if kind == "load_sign_probe":
+        return (f"a torque of {p['amplitude']:.3g} N m in the sign of the joint's load (knee {p['width']:.3g} N m: "
+                f"an actuator that gives less than its command near zero, a dead band)")
     return (f"a narrow feature at q = {p['q0']:.4g} rad (width {p['width']:.3g} rad, up to {p['amplitude']:.3g} N m: "
             f"a latch, a detent, a tooth)")
 
 
 #: The probes, in the order they are tried (:func:`_beaten_by_probe`, :func:`_probe_entries`).
-PROBE_KINDS = ("reversal_probe", "slip_probe", "periodic_probe", "local_probe")
+PROBE_KINDS = ("reversal_probe", "slip_probe", "periodic_probe", "local_probe", "load_sign_probe")
 #: The SNR of a probe's fit that flags a joint no cause explains (:func:`_probe_entries`), below a
 #: candidate's :data:`MIN_SNR`: the joint has passed :data:`MIN_SNR` already (its residual on the
 #: fit rows), and the probe answers only whether that residual has a structure that carries to the

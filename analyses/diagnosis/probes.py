@@ -1,8 +1,9 @@
 """Probes of structures outside the vocabulary for the ``unexplained`` verdict: a friction with a
 memory of its last reversal (:func:`reversal_probe`) or of its history (Maxwell-slip elements,
 :func:`slip_probe`), a torque periodic in time
-(:func:`periodic_probe`) and a local feature at one position (:func:`local_probe`). Each is fitted
-like a candidate and held to a candidate's bar; none is ever named as a cause.
+(:func:`periodic_probe`), a local feature at one position (:func:`local_probe`) and a torque in
+the sign of the joint's load (an actuator dead band, :func:`load_sign_probe`). Each is fitted like a
+candidate and held to a candidate's bar; none is ever named as a cause.
 
 **Reversal.**
 
@@ -235,3 +236,47 @@ def local_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None
     contrib = local_columns(q, q0, w) @ th
     st = held_to_the_bar(y, contrib, nf, j, sigma, ne, 4, min_snr=min_snr)
     return None if st is None else {"q0": float(q0), "width": float(w), "amplitude": float(np.max(np.abs(contrib))), **st}
+
+
+#: Knee widths of the load-sign probe, as fractions of the RMS of the joint's model torque.
+SIGN_WIDTHS = (0.01, 0.03, 0.1, 0.3)
+
+
+def load_sign_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=None,
+                    min_snr: float | None = None) -> dict | None:
+    """A torque in the **sign of the joint's load** on joint ``j``'s residual ``r`` (n, n_dof) [N·m]:
+    ``θ tanh(τ_m/ε)``, ``τ_m`` the model's torque ``τ_measured − r``
+    (:func:`hiro.analyses.diagnosis.core.model_load`, no measured noise in it), ``θ > 0``, ``ε`` the
+    best of :data:`SIGN_WIDTHS` × RMS(τ_m) on the fit rows (two parameters), held to a candidate's
+    bar. An actuator that delivers ``sign(u) max(|u| − δ, 0)`` of its command (a dead band, outside
+    the vocabulary) leaves ``δ sign(τ)`` wherever the load is beyond the band; a law of the command
+    itself fits the measured torque to itself (:mod:`hiro.analyses.diagnosis.effects.actuator`),
+    a function of the model's torque does not, and is a probe, never named. Only on an actuated
+    joint (a logged command that is not all zero). ``{"width", "amplitude", "snr", "delta_bic",
+    "heldout_delta_loglik", "heldout_reduction"}`` or None."""
+    from hiro.analyses.diagnosis.core import model_load
+
+    if nf < 20 or len(r) - nf < 20 or not np.any(rows.tau[:, j] != 0):
+        return None
+    tm = model_load(rows, r, j)
+    scale = float(np.sqrt(np.mean(tm[:nf] ** 2)))
+    if not scale > 0:
+        return None
+    y = r[:, j]
+    best = None
+    for f in SIGN_WIDTHS:
+        g = np.tanh(tm / (f * scale))
+        den = float(g[:nf] @ g[:nf])
+        if den <= 0:
+            continue
+        th = float(g[:nf] @ y[:nf]) / den
+        if th <= 0:
+            continue  # the actuator gives less than its command: the residual has the load's sign
+        rss = float(np.sum((y[:nf] - th * g[:nf]) ** 2))
+        if best is None or rss < best[0]:
+            best = (rss, f * scale, th, g)
+    if best is None:
+        return None
+    _, eps, th, g = best
+    st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2, min_snr=min_snr)
+    return None if st is None else {"width": eps, "amplitude": th, **st}
