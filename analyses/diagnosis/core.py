@@ -1684,7 +1684,8 @@ def _probe_entries(rows, r_ext: np.ndarray, nf: int, sigma: np.ndarray, ne, sigm
     """``unexplained`` entries where a probe of :mod:`hiro.analyses.diagnosis.probes` explains the
     residual the named causes leave (at the selection's scale ``sigma`` and sizes ``ne``), on the
     joints not already in ``unexpl``: the first of :data:`PROBE_KINDS` that passes (a friction with
-    a memory of its last reversal, a torque periodic in time, a narrow feature at one position);
+    a memory of its last reversal or of its history, a torque periodic in time, a narrow feature at one
+    position, a torque in the sign of the load);
     each entry with the probe's fit under its kind."""
     from hiro.analyses.diagnosis import probes
     from hiro.analyses.diagnosis.verdicts import unexplained_entry
