@@ -52,6 +52,25 @@ def held_to_the_bar(y: np.ndarray, contrib: np.ndarray, nf: int, j: int, sigma: 
     return {"snr": snr, **{key: float(v) for key, v in st.items()}}
 
 
+def best_positive_fit(y: np.ndarray, nf: int, grid) -> tuple[float, float, np.ndarray] | None:
+    """Of the ``(value, g)`` pairs of ``grid`` (a hyper-parameter and its regressor (n,)), the one
+    whose ``g`` fitted alone to ``y`` (n,) on the first ``nf`` rows with ``θ > 0`` leaves the least
+    fit-row residual: ``(value, θ, g)``, or None when no ``θ`` is positive."""
+    best = None
+    yf = y[:nf]
+    for value, g in grid:
+        den = float(g[:nf] @ g[:nf])
+        if den <= 0:
+            continue
+        th = float(g[:nf] @ yf) / den
+        if th <= 0:
+            continue
+        rss = float(np.sum((yf - th * g[:nf]) ** 2))
+        if best is None or rss < best[0]:
+            best = (rss, value, th, g)
+    return None if best is None else best[1:]
+
+
 def since_reversal(full_t: np.ndarray, full_q: np.ndarray, full_dq: np.ndarray, t: np.ndarray,
                    v_still: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """At the times ``t`` (n,) [s]: the distance ``|q − q_r|`` [rad] travelled since the last
@@ -98,21 +117,11 @@ def reversal_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=N
         return None
     u, up = since_reversal(rows.full_t, rows.full_q[:, j], rows.full_dq[:, j], rows.t)
     y = r[:, j]
-    best = None
-    for f in U_C_FRACTIONS:
-        g = reversal_regressor(u, up, f * span)
-        den = float(g[:nf] @ g[:nf])
-        if den <= 0:
-            continue
-        th = float(g[:nf] @ y[:nf]) / den
-        if th <= 0:
-            continue  # a friction opposes the motion
-        rss = float(np.sum((y[:nf] - th * g[:nf]) ** 2))
-        if best is None or rss < best[0]:
-            best = (rss, f * span, th, g)
+    # θ > 0: a friction opposes the motion
+    best = best_positive_fit(y, nf, ((f * span, reversal_regressor(u, up, f * span)) for f in U_C_FRACTIONS))
     if best is None:
         return None
-    _, u_c, th, g = best
+    u_c, th, g = best
     st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2, min_snr=min_snr)
     return None if st is None else {"u_c": u_c, "amplitude": th, **st}
 
@@ -263,20 +272,10 @@ def load_sign_probe(rows, r: np.ndarray, nf: int, j: int, sigma: np.ndarray, ne=
     if not scale > 0:
         return None
     y = r[:, j]
-    best = None
-    for f in SIGN_WIDTHS:
-        g = np.tanh(tm / (f * scale))
-        den = float(g[:nf] @ g[:nf])
-        if den <= 0:
-            continue
-        th = float(g[:nf] @ y[:nf]) / den
-        if th <= 0:
-            continue  # the actuator gives less than its command: the residual has the load's sign
-        rss = float(np.sum((y[:nf] - th * g[:nf]) ** 2))
-        if best is None or rss < best[0]:
-            best = (rss, f * scale, th, g)
+    # θ > 0: the actuator gives less than its command, so the residual has the load's sign
+    best = best_positive_fit(y, nf, ((f * scale, np.tanh(tm / (f * scale))) for f in SIGN_WIDTHS))
     if best is None:
         return None
-    _, eps, th, g = best
+    eps, th, g = best
     st = held_to_the_bar(y, th * g, nf, j, sigma, ne, 2, min_snr=min_snr)
     return None if st is None else {"width": eps, "amplitude": th, **st}
