@@ -85,7 +85,15 @@ EPS_SEEN = 0.005
 
 def sign_seen(d) -> np.ndarray:
     """``g * tanh(q̇/ε)``, ``ε`` = :data:`EPS_SEEN`, at the rows of ``d``, (len(d.t), n_dof): the
-    Coulomb friction's regressor as the inverse-dynamics residual sees it (eq. 1)."""
+    Coulomb friction's regressor as the inverse-dynamics residual sees it (eq. 1). Remembered on
+    ``d`` for its current series (the Coulomb and Stribeck candidates and every extended model's
+    torque ask for it on the same rows); read-only."""
     from hiro.analyses.diagnosis.effects.base import smooth_sign
 
-    return through_filter(d, lambda q, dq: smooth_sign(dq, EPS_SEEN))
+    memo = getattr(d, "_sign_seen_memo", None)
+    if memo is not None and memo[0] is d.t and memo[1] is d.dq and memo[2] is d.full_dq:
+        return memo[3]
+    out = through_filter(d, lambda q, dq: smooth_sign(dq, EPS_SEEN))
+    out.flags.writeable = False
+    d._sign_seen_memo = (d.t, d.dq, d.full_dq, out)
+    return out

@@ -72,7 +72,11 @@ MAX_ROWS = 2000
 JACOBIAN_MEMO = 4
 _JAC_MEMO: dict[tuple, dict[str, np.ndarray]] = {}
 WINDOW_S = 0.25
-MAX_FORWARD_S = 8.0
+#: Simulated time [s] of a part's forward replay at most (evenly chosen windows): 16 windows of
+#: :data:`WINDOW_S` on an actuated log, the held-out part of any log up to 8 s whole. The forward
+#: error is a figure of the report (and the judge of candidate sets on a passive log, whose swings are
+#: shorter); on the 60 s HIRO III log of ``hiro bench diagnose`` 8 s of it cost 1.4 s of ~11 s.
+MAX_FORWARD_S = 4.0
 V_STILL = 0.01
 BLOCK_S = 0.5
 #: Phases (fractions of :data:`BLOCK_S`) of the alternating blocks of an actively driven log tried

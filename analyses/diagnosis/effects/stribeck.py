@@ -25,6 +25,13 @@ def hump_shape(dq: np.ndarray, vs: float) -> np.ndarray:
     return np.exp(-(dq / vs) ** 2) * smooth_sign(dq)
 
 
+def _humps(dq: np.ndarray) -> np.ndarray:
+    """:func:`hump_shape` at every ``v_s`` of :data:`STRIBECK_VS`, (n, len(STRIBECK_VS)), the sign
+    computed once."""
+    s = smooth_sign(dq)
+    return np.stack([np.exp(-(dq / vs) ** 2) * s for vs in STRIBECK_VS], -1)
+
+
 @lru_cache(maxsize=1)
 def min_coulomb_ratio() -> float:
     """The smallest ``f_c / f_s`` of a plausible Stribeck fit (``params/diagnosis.toml``, assumed)."""
@@ -42,7 +49,7 @@ class Stribeck(EffectType):
         seen = sign_seen(d)
         for j in range(len(ctx.replay.joints)):
             s = seen[:, j]
-            humps = through_filter(d, lambda q, dq, j=j: np.stack([hump_shape(dq[:, j], vs) for vs in STRIBECK_VS], -1))
+            humps = through_filter(d, lambda q, dq, j=j: _humps(dq[:, j]))
             for i, vs in enumerate(STRIBECK_VS):
                 out.append(_local(ctx, self.name, j, [s, humps[:, i]], 3, {"v_s": vs}))
         return out
