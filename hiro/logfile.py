@@ -206,6 +206,15 @@ def _slow_parse(path: Path, header: list[str], lines: list[str], required: set[i
     return out
 
 
+#: Logs with at least this many rows are parsed in two halves (:func:`_fast_parse`).
+PARALLEL_PARSE_ROWS = 20_000
+
+
+def _parse_numbers(lines: list[str]) -> np.ndarray:
+    """The comma-separated numbers of ``lines``, flat (raises as ``np.fromstring`` does)."""
+    return np.fromstring(",".join(lines), dtype=float, sep=",") if lines else np.zeros(0)
+
+
 def _fast_parse(body: list[str], ncol: int) -> np.ndarray | None:
     """The whole table in one ``np.fromstring`` when every row has ``ncol`` fields and every cell is
     a finite number (the usual log); ``None`` otherwise, and the careful paths below name the problem.
@@ -213,12 +222,17 @@ def _fast_parse(body: list[str], ncol: int) -> np.ndarray | None:
     A 60 s × 1 kHz HIRO III log (83 MB, 100 columns) parses in ~0.7 s this way, ~3 s through
     ``np.loadtxt`` and the text-level NaN/empty-cell checks it needs first.
     """
+    from hiro.parallel import split_map
+
     if any(line.count(",") != ncol - 1 for line in body):
         return None
+    # a long log in two halves, the second parsed on a second core (hiro.parallel): ~0.8 s of a
+    # 60 s log's 1.6 s parse on this project's 2-core machine
+    cut = len(body) // 2 if len(body) >= PARALLEL_PARSE_ROWS else len(body)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # numpy warns (not raises) on a cell it cannot read
-            flat = np.fromstring(",".join(body), dtype=float, sep=",")
+            flat = np.concatenate(split_map(_parse_numbers, [body[:cut], body[cut:]]))
     except (ValueError, DeprecationWarning):
         return None
     if flat.size != len(body) * ncol or not np.isfinite(flat).all():

@@ -379,16 +379,19 @@ def _levels(cands: list[Candidate], r: np.ndarray, rows, periodic: bool) -> tupl
     """:func:`heldout_noise_level` (n_dof,) [N·m] and, per joint, whether the command's saturation
     regressors are in its design (:data:`SAT_LEVEL_GAIN`) (n_dof,) bool."""
     from hiro.analyses.diagnosis.noise import crossvalidated_level
+    from hiro.parallel import split_map
 
     by_col = _regressors_by_column(cands)
-    level, keep = np.zeros(r.shape[1]), np.zeros(r.shape[1], bool)
-    for j in range(r.shape[1]):
+
+    def joint(j: int) -> tuple[float, bool]:
         without = crossvalidated_level(_level_design(by_col, r, rows, j, periodic, saturation=False), r[:, j],
                                        LEVEL_FOLDS)
         with_ = crossvalidated_level(_level_design(by_col, r, rows, j, periodic), r[:, j], LEVEL_FOLDS)
-        keep[j] = without > SAT_LEVEL_GAIN * with_
-        level[j] = with_ if keep[j] else without
-    return level, keep
+        keep = without > SAT_LEVEL_GAIN * with_
+        return (with_ if keep else without), bool(keep)
+
+    out = split_map(joint, range(r.shape[1]))  # joints are independent: half of them on a second core
+    return np.array([o[0] for o in out], float), np.array([o[1] for o in out], bool)
 
 
 def _regressors_by_column(cands: list[Candidate]) -> dict[int, list[np.ndarray]]:
@@ -2008,9 +2011,11 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
     ambiguous = _still_named(ambiguous, causes)
     stick_notes(unexpl, held_still)
     # ---- replays and gain
-    f_nom = nominal.forward(data, "held")
-    f_ext = extended.forward(data, "held")
-    f_all = nominal.forward(data, "all") if data.passive else None
+    from hiro.parallel import split_map
+
+    runs = [(nominal, "held"), (extended, "held")] + ([(nominal, "all")] if data.passive else [])
+    f_nom, f_ext, *f_all = split_map(lambda run: run[0].forward(data, run[1]), runs)  # independent replays
+    f_all = f_all[0] if f_all else None
     s_nom = nominal.sensor_residual(rows, r, jac)
     s_ext = extended.sensor_residual(rows, r_ext)
     nom = _nominal_summary(nominal, rows, nf, r, f_nom, f_all, s_nom, sigma)
