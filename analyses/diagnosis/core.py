@@ -1949,7 +1949,9 @@ def diagnose(log: str | Path | Log, model: str | Path | None = None, *, heldout:
     Runs with one BLAS thread (:data:`BLAS_THREADS`): its linear algebra is thousands of small
     least-squares problems (4000 × ~100), where OpenBLAS's threads cost more than they give (the
     60 s HIRO III log of ``hiro bench diagnose``: 9.9 s with the default two threads on this
-    2-core machine, 6.7 s with one)."""
+    2-core machine, 6.7 s with one). Independent pieces (the per-joint noise levels, the forward
+    replays, a long log's parse) run half on a second core (:mod:`hiro.parallel`, forked, the same
+    results; ``HIRO_WORKERS=1`` keeps everything in this process)."""
     from threadpoolctl import threadpool_limits
 
     with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
