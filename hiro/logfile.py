@@ -227,12 +227,12 @@ def _fast_parse(body: list[str], ncol: int) -> np.ndarray | None:
     if any(line.count(",") != ncol - 1 for line in body):
         return None
     # a long log in two halves, the second parsed on a second core (hiro.parallel): ~0.8 s of a
-    # 60 s log's 1.6 s parse on this project's 2-core machine
-    cut = len(body) // 2 if len(body) >= PARALLEL_PARSE_ROWS else len(body)
+    # 60 s log's 1.6 s parse on this project's 2-core machine; a short one in this process
+    halves = [body[:len(body) // 2], body[len(body) // 2:]] if len(body) >= PARALLEL_PARSE_ROWS else [body]
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")  # numpy warns (not raises) on a cell it cannot read
-            flat = np.concatenate(split_map(_parse_numbers, [body[:cut], body[cut:]]))
+            flat = np.concatenate(split_map(_parse_numbers, halves))
     except (ValueError, DeprecationWarning):
         return None
     if flat.size != len(body) * ncol or not np.isfinite(flat).all():

@@ -20,16 +20,17 @@ from hiro.analyses.diagnosis.effects.base import EffectType, STRIBECK_VS, _col_t
 from hiro.analyses.diagnosis.filtered import sign_seen, through_filter
 
 
-def hump_shape(dq: np.ndarray, vs: float) -> np.ndarray:
-    """``e^{−(q̇/v_s)²} s(q̇)`` (same shape as ``dq`` [rad/s]), the unit Stribeck hump."""
-    return np.exp(-(dq / vs) ** 2) * smooth_sign(dq)
+def hump_shape(dq: np.ndarray, vs: float, sign: np.ndarray | None = None) -> np.ndarray:
+    """``e^{−(q̇/v_s)²} s(q̇)`` (same shape as ``dq`` [rad/s]), the unit Stribeck hump; ``sign``:
+    ``s(q̇)`` when the caller has it already."""
+    return np.exp(-(dq / vs) ** 2) * (smooth_sign(dq) if sign is None else sign)
 
 
 def _humps(dq: np.ndarray) -> np.ndarray:
     """:func:`hump_shape` at every ``v_s`` of :data:`STRIBECK_VS`, (n, len(STRIBECK_VS)), the sign
     computed once."""
     s = smooth_sign(dq)
-    return np.stack([np.exp(-(dq / vs) ** 2) * s for vs in STRIBECK_VS], -1)
+    return np.stack([hump_shape(dq, vs, s) for vs in STRIBECK_VS], -1)
 
 
 @lru_cache(maxsize=1)
