@@ -161,7 +161,7 @@ def test_the_commands_saturation_regressors_do_not_fit_its_own_noise():
 def test_a_saturated_command_does_not_raise_the_noise_level():
     """The cross-validated noise level (core.heldout_noise_level) of a residual that is white noise
     plus a hard saturation of the logged command (a controller wound up beyond the level on most
-    rows): the level is the noise's (within 15 %), because the saturation's regressors are in its
+    rows): the level is the noise's (0.6-1.15 of it), because the saturation's regressors are in its
     design. Left out (before), the level took the saturation's excess as noise (6.7x here), and the
     saturation was then too small to be named (draw 276609, checked below)."""
     from types import SimpleNamespace
@@ -176,12 +176,93 @@ def test_a_saturated_command_does_not_raise_the_noise_level():
     q = 0.4 * np.sin(2 * np.pi * 0.7 * t)
     u = 0.3 * np.sin(2 * np.pi * 0.7 * t + 0.4) * (1 + t / 4) + 0.02 * rng.standard_normal(n)
     sigma = 0.004
-    r = -saturation_excess(u, 0.12) + sigma * rng.standard_normal(n)
+    r = saturation_excess(u, 0.12) + sigma * rng.standard_normal(n)  # r = τ_log − τ_ID gains θ φ_L(u), θ = 1
     rows = SimpleNamespace(t=t, q=q[:, None], dq=np.gradient(q, t)[:, None], ddq=np.gradient(np.gradient(q, t), t)[:, None],
                            tau=u[:, None])
     level = heldout_noise_level([], r[:, None], rows, periodic=False)[0]
-    assert level == pytest.approx(sigma, rel=0.15), level
+    # measured 0.73 sigma: the model's torque u - r is clipped at the level, so its bins hold the
+    # clipped rows by the noise of r and take a quarter of it (the test's earlier residual, -phi,
+    # was a saturation of the wrong sign, which the self-noise check of the level now rejects)
+    assert 0.6 * sigma < level < 1.15 * sigma, level
     case = draw_adversarial(draw_seed(276609), duration=4.0)
     d = diagnose(case.log, keep_series=False)
     if case.setup == "pendulum" and [h.effect for h in case.hidden] == ["torque_saturation"]:
         assert score_adversarial(case, d)["exact"], (d.names(), d.unexplained)
+
+
+def _commanded_joint(rng, loss: float, amp: float = 1.0, frac: float = 0.3, n: int = 3000):
+    """A joint whose logged command ``u = v + n`` carries a torque-sensor noise ``n`` (RMS 0.02 N·m,
+    low-passed over 50-200 ms) that the residual ``r = n + loss·φ_L(v)`` shares (the actuator clips
+    the true command ``v``, of size ``amp`` (1: 0.06 N·m RMS, a wrist joint's), beyond the level
+    ``L`` that ``frac`` of the rows exceed): rows, ``r``,
+    ``u``, the level, the noise-free column φ_L(v) and the support basis (offset, Coulomb, viscous,
+    spring, the model's torque ``u − r``)."""
+    from types import SimpleNamespace
+
+    from scipy.signal import lfilter
+
+    from hiro.analyses.diagnosis.core import model_load
+    from hiro.analyses.diagnosis.effects.actuator import level_basis, saturation_excess
+
+    dt = 2e-3
+    t = np.arange(n) * dt
+    q = 0.4 * np.sin(2 * np.pi * 0.5 * t) + 0.1 * np.sin(2 * np.pi * 1.3 * t + 1.0)
+    v = amp * (0.08 * np.sin(2 * np.pi * 0.5 * t + 0.5) + 0.03 * np.sin(2 * np.pi * 1.1 * t))
+    e = lfilter([1.0], [1.0, -np.exp(-dt / rng.uniform(0.05, 0.2))], rng.normal(size=n))
+    e = 0.02 * e / np.sqrt(np.mean(e * e))
+    u = v + e
+    lim = float(np.quantile(np.abs(v), 1 - frac))
+    r = e + loss * saturation_excess(v, lim)
+    rows = SimpleNamespace(t=t, q=q[:, None], dq=np.gradient(q, t)[:, None], tau=u[:, None])
+    B = np.column_stack([level_basis(rows, 0, n, n), model_load(rows, r[:, None], 0)])
+    return rows, r, u, lim, saturation_excess(v, lim), B
+
+
+@pytest.mark.parametrize("k", range(4))
+def test_the_saturation_loss_is_corrected_for_the_commands_own_noise(k):
+    """Errors in variables (core.self_noise_corrected_loss): a saturation column of the logged
+    command holds the noise the residual is made of, so on a joint with no saturation its fitted loss
+    is far from 0; corrected by Stein's lemma (E[n φ_L(v + n)] = σ² P(|u| > L)) it is what the
+    noise-free command's column gives (the oracle, which only the coloured noise's chance
+    correlation moves). A hard saturation keeps its loss of 1. core.self_fitted_column tells the two
+    apart."""
+    from hiro.analyses.diagnosis.core import self_fitted_column, self_noise_corrected_loss
+
+    rng = np.random.default_rng(draw_seed(9120) + k)
+    rows, r, u, lim, phi_v, B = _commanded_joint(rng, loss=0.0)
+    phi_u = np.sign(u) * np.maximum(np.abs(u) - lim, 0.0)
+    nb = int(np.sum(np.abs(u) > lim))
+    A = np.column_stack([B[:, :-1], phi_u])
+    raw, corrected = self_noise_corrected_loss(A, r, nb)
+    oracle = float(np.linalg.lstsq(np.column_stack([B[:, :-1], phi_v]), r, rcond=None)[0][-1])
+    print(f"no saturation: raw {raw:.3f} corrected {corrected:.3f} noise-free column {oracle:.3f}")
+    assert raw > 0.4  # the noise fitted to itself (measured 0.50-0.75)
+    assert abs(corrected) < 0.4 and abs(oracle) < 0.4  # chance correlations of a coloured noise
+    assert self_fitted_column(u, phi_u, r, B, lim)
+    # a hard saturation of a size the diagnosis names (the clipped part 2.5 x the noise)
+    rows, r, u, lim, phi_v, B = _commanded_joint(rng, loss=1.0, amp=4.0)
+    phi_u = np.sign(u) * np.maximum(np.abs(u) - lim, 0.0)
+    print(f"clipped part / noise {np.sqrt(np.mean(phi_v ** 2)) / 0.02:.2f}")
+    raw, corrected = self_noise_corrected_loss(np.column_stack([B, phi_u]), r, int(np.sum(np.abs(u) > lim)))
+    print(f"hard saturation: raw {raw:.3f} corrected {corrected:.3f}")
+    assert corrected == pytest.approx(1.0, abs=0.1)
+    assert not self_fitted_column(u, phi_u, r, B, lim)
+
+
+def test_a_clean_wrist_whose_command_is_near_its_noise_names_nothing():
+    """The clean adversarial draw 912017 (6 s, HIRO, no effect): arm_j6's command is 0.07 N·m RMS
+    beside a torque noise of 0.02 N·m low-passed over 50-200 ms. Its saturation columns fitted that
+    noise to itself: they lowered the joint's noise level to a third of the noise (0.0067 N·m),
+    and a soft-knee saturation (limit 0.052 N·m, loss 0.32) was named, then, with the candidate's
+    self-noise check alone, an ``unexplained`` at 2.9 "noises". Both come from the command's own
+    noise (core.self_fitted_column): nothing is named, nothing is left unexplained, and the level
+    is the noise's order."""
+    from hiro.analyses.diagnosis.adversarial import draw_adversarial
+    from hiro.analyses.diagnosis.hidden import NOISE
+
+    case = draw_adversarial(912017, duration=6.0, clean=True)
+    d = diagnose(case.log, keep_series=False)
+    sigma = d.nominal["tau"]["arm_j6"]["noise"]
+    print("arm_j6 level", sigma, "causes", d.names(), "unexplained", [u["where"] for u in d.unexplained])
+    assert sigma > 0.4 * NOISE["arm"], sigma  # measured 0.52 of it; 0.34 with the self-fitted columns
+    assert not d.causes and not d.unexplained, (d.names(), d.unexplained)

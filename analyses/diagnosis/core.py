@@ -387,11 +387,27 @@ def _levels(cands: list[Candidate], r: np.ndarray, rows, periodic: bool) -> tupl
         without = crossvalidated_level(_level_design(by_col, r, rows, j, periodic, saturation=False), r[:, j],
                                        LEVEL_FOLDS)
         with_ = crossvalidated_level(_level_design(by_col, r, rows, j, periodic), r[:, j], LEVEL_FOLDS)
-        keep = without > SAT_LEVEL_GAIN * with_
+        keep = without > SAT_LEVEL_GAIN * with_ and _saturation_not_self_fitted(rows, r, j)
         return (with_ if keep else without), bool(keep)
 
     out = split_map(joint, range(r.shape[1]))  # joints are independent: half of them on a second core
     return np.array([o[0] for o in out], float), np.array([o[1] for o in out], bool)
+
+
+def _saturation_not_self_fitted(rows, r: np.ndarray, j: int) -> bool:
+    """Is any saturation column of joint ``j``'s command (:func:`_saturation_columns`) a loss that
+    the command's own noise does not explain (:func:`self_fitted_column`, on all rows, beside the
+    simpler laws and the model's torque)? Cross-validation cannot see a column fitted to its own
+    noise (each held-out row's column carries that row's noise): on the clean log 912017 the
+    saturation columns lowered arm_j6's level 3 x, to a third of its noise (0.0067 against
+    0.020 N·m), and its residual then read 2.9 "noises" (an ``unexplained`` on a clean log)."""
+    from hiro.analyses.diagnosis.effects.actuator import TorqueSaturation, level_basis
+
+    n = len(r)
+    u = rows.tau[:, j]
+    B = np.column_stack([level_basis(rows, j, n, n), model_load(rows, r, j)])
+    sat = TorqueSaturation()
+    return any(not self_fitted_column(u, sat.phi(u, lev), r[:, j], B, lev) for lev in sat.grid_levels(u))
 
 
 def _regressors_by_column(cands: list[Candidate]) -> dict[int, list[np.ndarray]]:
@@ -705,7 +721,8 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     smooth law ``s(q̇)``). On the joint's nominal residual, fitted on the fit rows:
     ``[1, s(q̇), sign(q̇), q̇, q, τ_ID]`` (offset, smooth and sharp Coulomb, viscous, spring, a
     gain of the model's torque) alone and with the candidate's column; the column must lower the
-    held-out RMS by :data:`PERIODIC_SUPPORT` (5 %)."""
+    held-out RMS by :data:`PERIODIC_SUPPORT` (5 %), and its loss must not come from the command's
+    own noise (:func:`self_fitted`)."""
     from hiro.analyses.diagnosis.effects.actuator import level_basis
 
     j = int(cand.cols[0])
@@ -717,7 +734,84 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     for A in (B, np.column_stack([B, cand.phi[:, 0, :]])):
         th = np.linalg.lstsq(A[:nf], y[:nf], rcond=None)[0]
         res.append(float(np.sqrt(np.mean((y[nf:] - A[nf:] @ th) ** 2))))
-    return res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT
+    if not (res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT):
+        return False
+    return not self_fitted(cand, rows, y, nf, B)
+
+
+#: Largest share of a saturation's fitted loss that the command's own noise may explain
+#: (:func:`self_fitted`). Measured on the adversarial seeds 820000 and 850000 and the clean logs
+#: 912000-039: the named hard saturations 0.5-1.3 % (31 draws), every supported level on a joint
+#: without a saturation 19-100 % (238 levels, the clean false positive 912017 among them).
+SELF_NOISE_SHARE = 0.1
+#: Iterations of the noise variance in :func:`self_noise_corrected_loss` (it settles in 2-3).
+SELF_NOISE_ITERATIONS = 5
+
+
+def self_fitted(cand: Candidate, rows, y: np.ndarray, nf: int, B: np.ndarray) -> bool:
+    """Does a ``torque_saturation`` candidate's loss come from the command's own noise? Its column
+    fitted to the residual ``y`` (n,) [N·m] on the fit rows beside the support basis ``B`` (n, p)
+    of :func:`actuator_supported` (:func:`self_fitted_column`)."""
+    j = int(cand.cols[0])
+    return self_fitted_column(rows.tau[:nf, j], cand.phi[:nf, 0, 0], y[:nf], B[:nf],
+                              float(cand.hyper.get("limit", 0.0)))
+
+
+def self_fitted_column(u: np.ndarray, phi: np.ndarray, y: np.ndarray, B: np.ndarray, limit: float) -> bool:
+    """Does the loss of the saturation column ``phi`` (n,) at ``limit`` [N·m] of the logged command
+    ``u`` (n,) [N·m], fitted to the residual ``y`` (n,) [N·m] beside ``B`` (n, p; its last column the
+    model's torque ``τ_ID``) and beside ``B`` without ``τ_ID``, come from the command's own noise?
+    True when, in either basis, the loss corrected for the noise the column shares with ``y``
+    (:func:`self_noise_corrected_loss`) falls by more than :data:`SELF_NOISE_SHARE` of the raw
+    loss, or below the range's end :data:`~hiro.analyses.diagnosis.effects.actuator.LOSS_RANGE`,
+    or when no row is beyond the level.
+
+    Why both bases: with ``τ_ID`` beside it, a column that is nearly the command itself (a level
+    below most of the rows) spans ``u − τ_ID = y`` exactly and reads a loss of 1 after any correction;
+    without ``τ_ID``, a column that is mostly the model's torque keeps a loss that only the gain
+    column takes. A true saturation keeps its loss in both (measured: the constant's docstring)."""
+    from hiro.analyses.diagnosis.effects.actuator import LOSS_RANGE
+
+    n_beyond = int(np.sum(np.abs(u) > limit))
+    if n_beyond == 0:
+        return True
+    for basis in (B, B[:, :-1]):
+        raw, corrected = self_noise_corrected_loss(np.column_stack([basis, phi]), y, n_beyond)
+        if not (raw > 0 and corrected >= LOSS_RANGE[0] and raw - corrected <= SELF_NOISE_SHARE * raw):
+            return True
+    return False
+
+
+def self_noise_corrected_loss(A: np.ndarray, y: np.ndarray, n_beyond: int) -> tuple[float, float]:
+    """The loss ``θ`` of a saturation column (the last column of ``A`` (n, p), the fit rows), fitted
+    to the residual ``y`` (n,) [N·m] beside the other columns: ``(raw, corrected)``, the second
+    **corrected for the command's own noise** (errors in variables, issue 9: no regressor built
+    from the signal it explains).
+
+    The column ``φ_L(u)`` is made of the logged command ``u = v + n``, and the residual ``y``
+    contains the same sensor noise ``n``. For Gaussian ``n`` of variance ``σ²`` independent of the
+    true command ``v`` (white or coloured: the identity holds row by row), Stein's lemma gives
+    ``E[n φ_L(v + n)] = σ² E[φ_L'(v + n)] = σ² P(|u| > L)``: the normal equations' right-hand side
+    ``Aᵀy`` gains ``σ² n_beyond`` on the saturation's row, whatever the true ``θ`` (the corrected
+    score: ``θ_c = [(AᵀA)⁻¹ (Aᵀy − σ² n_beyond e_θ)]_θ``). ``σ²`` is the corrected fit's own
+    residual variance (an upper bound of the sensor noise's: it holds the model's other misses too,
+    so the correction errs towards rejecting), iterated :data:`SELF_NOISE_ITERATIONS` times.
+
+    Measured on the clean log 912017 (arm_j6, a level of 0.052 N·m, half the rows beyond it): a
+    loss of 0.75 beside the basis without ``τ_ID``, 0.34 corrected; the same fit with the
+    noise-free command gives 0.32 (the coloured noise's chance correlation with the column), with
+    the noise-free residual −0.01."""
+    Gp = np.linalg.pinv(A.T @ A)
+    b = A.T @ y
+    th = Gp @ b
+    raw = float(th[-1])
+    s2 = float(np.mean((y - A @ th) ** 2))
+    for _ in range(SELF_NOISE_ITERATIONS):
+        shift = np.zeros(len(b))
+        shift[-1] = s2 * n_beyond
+        th = Gp @ (b - shift)
+        s2 = float(np.mean((y - A @ th) ** 2))
+    return raw, float(th[-1])
 
 
 #: On the rows whose command exceeds a saturation's level, the RMS of the model's torque τ_ID must
