@@ -589,16 +589,19 @@ def test_a_periodic_disturbance_that_nothing_names_is_unexplained_at_its_frequen
 def test_two_laws_on_one_joint_that_a_probe_beats_together_become_unexplained():
     """A detent on HIRO's wrist (arm_j6, adversarial seed 558372, outside the vocabulary) that a
     torque saturation and a viscous friction fitted together (held-out reduction of the pair below
-    the local probe's by more than 5 % in RMS): both laws are moved into the ``unexplained`` entry
+    the local probe's by more than 5 % in RMS): both laws were moved into the ``unexplained`` entry
     (``partly_fitted_by``) with the local probe at the detent. Judged one by one the two were not
-    held to the probe at all (neither is alone on its joint)."""
+    held to the probe at all (neither is alone on its joint). Since the saturation's self-noise
+    check (core.self_fitted_column) that saturation is no candidate at all (its loss came from the
+    command's own noise) and the viscous friction is not selected alone: the entry is the local
+    probe's, with no law in it. The grouping itself is checked on the groups below."""
     from hiro.analyses.diagnosis.core import _one_joint_groups
 
     seed, case, d, sc, entries = _seeded_adversarial(558372, "two laws, one probe")
     assert sc["outside_ok"] and sc["exact"], (seed, sc)
     if seed == 558372:
         u = entries["arm_j6"]
-        assert {x["effect"] for x in u["partly_fitted_by"]} == {"torque_saturation", "viscous_friction"}, u
+        assert not d.causes and not u.get("partly_fitted_by"), (d.names(), u.get("partly_fitted_by"))
         p = u["local_probe"]
         assert abs(p["q0"] - case.hidden[0].params["q_d"]) < 3 * p["width"], (p, case.hidden)
     # the groups: every cause on the joint one-joint, none of them moved already, no other cause there
