@@ -84,7 +84,11 @@ def crossvalidated_level(X: np.ndarray, y: np.ndarray, folds: int = 8, ridge: fl
     83 columns: 0.71 of the true RMS, median; the in-sample residual gives 0.45).
     ``ridge``: ``λ`` relative to the columns' mean square (they are RMS-scaled here), which keeps the
     reduced problems solvable when a column lives in one block only (its prediction there is then
-    shrunk to 0: the level errs upward, never to 0)."""
+    shrunk to 0). Such a column is fitted whole in-sample and not at all out of it, so the product
+    loses its share: 1/m of its m rows' noise for independent noise, nearly all of it when the noise
+    is correlated over those rows (measured, issue 9: leaving out the columns with over half their
+    weight in one block raised the wrist levels of 850048 and 912017 from 0.52-0.65 to 0.66-0.93 of
+    the noise; not changed)."""
     X = np.asarray(X, float)
     y = np.asarray(y, float)
     n = len(y)
