@@ -722,7 +722,7 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
     ``[1, s(q̇), sign(q̇), q̇, q, τ_ID]`` (offset, smooth and sharp Coulomb, viscous, spring, a
     gain of the model's torque) alone and with the candidate's column; the column must lower the
     held-out RMS by :data:`PERIODIC_SUPPORT` (5 %), and its loss must not come from the command's
-    own noise (:func:`self_fitted`)."""
+    own noise (:func:`self_fitted_column`, on the fit rows)."""
     from hiro.analyses.diagnosis.effects.actuator import level_basis
 
     j = int(cand.cols[0])
@@ -736,25 +736,17 @@ def actuator_supported(cand: Candidate, rows, r: np.ndarray, nf: int, tau_id: np
         res.append(float(np.sqrt(np.mean((y[nf:] - A[nf:] @ th) ** 2))))
     if not (res[0] > 0 and 1 - res[1] / res[0] >= PERIODIC_SUPPORT):
         return False
-    return not self_fitted(cand, rows, y, nf, B)
+    return not self_fitted_column(rows.tau[:nf, j], cand.phi[:nf, 0, 0], y[:nf], B[:nf],
+                                  float(cand.hyper.get("limit", 0.0)))
 
 
 #: Largest share of a saturation's fitted loss that the command's own noise may explain
-#: (:func:`self_fitted`). Measured on the adversarial seeds 820000 and 850000 and the clean logs
+#: (:func:`self_fitted_column`). Measured on the adversarial seeds 820000 and 850000 and the clean logs
 #: 912000-039: the named hard saturations 0.5-1.3 % (31 draws), every supported level on a joint
 #: without a saturation 19-100 % (238 levels, the clean false positive 912017 among them).
 SELF_NOISE_SHARE = 0.1
 #: Iterations of the noise variance in :func:`self_noise_corrected_loss` (it settles in 2-3).
 SELF_NOISE_ITERATIONS = 5
-
-
-def self_fitted(cand: Candidate, rows, y: np.ndarray, nf: int, B: np.ndarray) -> bool:
-    """Does a ``torque_saturation`` candidate's loss come from the command's own noise? Its column
-    fitted to the residual ``y`` (n,) [N·m] on the fit rows beside the support basis ``B`` (n, p)
-    of :func:`actuator_supported` (:func:`self_fitted_column`)."""
-    j = int(cand.cols[0])
-    return self_fitted_column(rows.tau[:nf, j], cand.phi[:nf, 0, 0], y[:nf], B[:nf],
-                              float(cand.hyper.get("limit", 0.0)))
 
 
 def self_fitted_column(u: np.ndarray, phi: np.ndarray, y: np.ndarray, B: np.ndarray, limit: float) -> bool:
@@ -802,16 +794,12 @@ def self_noise_corrected_loss(A: np.ndarray, y: np.ndarray, n_beyond: int) -> tu
     noise-free command gives 0.32 (the coloured noise's chance correlation with the column), with
     the noise-free residual −0.01."""
     Gp = np.linalg.pinv(A.T @ A)
-    b = A.T @ y
-    th = Gp @ b
-    raw = float(th[-1])
-    s2 = float(np.mean((y - A @ th) ** 2))
-    for _ in range(SELF_NOISE_ITERATIONS):
-        shift = np.zeros(len(b))
-        shift[-1] = s2 * n_beyond
-        th = Gp @ (b - shift)
+    th_raw = Gp @ (A.T @ y)
+    th = th_raw
+    for _ in range(SELF_NOISE_ITERATIONS):  # the shift is linear in σ²: θ_c = θ − σ² n_beyond (AᵀA)⁻¹ e_θ
         s2 = float(np.mean((y - A @ th) ** 2))
-    return raw, float(th[-1])
+        th = th_raw - s2 * n_beyond * Gp[:, -1]
+    return float(th_raw[-1]), float(th[-1])
 
 
 #: On the rows whose command exceeds a saturation's level, the RMS of the model's torque τ_ID must
