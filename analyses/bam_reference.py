@@ -126,10 +126,15 @@ def simulate_blocks(bam_model, bam_simulate, params: dict | Path, logs: list[Pat
 #: ``q_offset`` [rad]; kt, R and the actuator stay the published ones (they act only when powered).
 M1_FREE = ("armature", "friction_base", "friction_viscous", "q_offset")
 M1_BOUNDS = ((1e-5, 0.0, 0.0, -0.2), (1e-2, 0.1, 0.05, 0.2))
+#: M3 (load-dependent friction ``friction_base + μ |τ_gravity|``) frees M1's four and ``μ``
+#: (``load_friction_base``, within BAM's own bound 0-0.5).
+M3_FREE = M1_FREE + ("load_friction_base",)
+M3_BOUNDS = (M1_BOUNDS[0] + (0.0,), M1_BOUNDS[1] + (0.5,))
 
 
-def refit_m1(bam_model, bam_simulate, base: dict | Path, logs: list[Path]) -> dict:
-    """BAM's M1 with its four free parameters (:data:`M1_FREE`) refitted, in BAM's own simulator,
+def refit_m1(bam_model, bam_simulate, base: dict | Path, logs: list[Path], free=M1_FREE, bounds=M1_BOUNDS) -> dict:
+    """BAM's M1 with its four free parameters (:data:`M1_FREE`; or another published model with
+    ``free`` and ``bounds``, e.g. :data:`M3_FREE`) refitted, in BAM's own simulator,
     to the free swings of ``logs`` (one log, or several together): the output error
     ``q_BAM(t_k) − q̂(t_k)`` over each log's whole free swing, each started from its measured state
     (the ``"all"`` windows of :func:`hiro.analyses.diagnosis.replay.forward_windows`), minimised by
@@ -153,7 +158,7 @@ def refit_m1(bam_model, bam_simulate, base: dict | Path, logs: list[Path]) -> di
         runs.append((d, forward_windows(d, "all"), _bam_log_header(p)))
 
     def error(x: np.ndarray) -> np.ndarray:
-        model = bam_model.load_model_from_dict(dict(base, **dict(zip(M1_FREE, map(float, x)))))
+        model = bam_model.load_model_from_dict(dict(base, **dict(zip(free, map(float, x)))))
         sim = bam_simulate.Simulator(model)
         out = []
         for d, windows, head in runs:
@@ -165,13 +170,13 @@ def refit_m1(bam_model, bam_simulate, base: dict | Path, logs: list[Path]) -> di
                     out.append(float(sim.q) - float(d.full_q[k, 0]))
         return np.asarray(out)
 
-    x0 = np.array([float(base[k]) for k in M1_FREE])
+    x0 = np.array([float(base[k]) for k in free])
     try:
         e0 = error(x0)
-        fit = least_squares(error, x0, bounds=M1_BOUNDS, diff_step=1e-3)
+        fit = least_squares(error, x0, bounds=bounds, diff_step=1e-3)
     except Exception as exc:  # noqa: BLE001
         raise BamUnavailable(f"BAM's simulator failed: {type(exc).__name__}: {exc}") from None
-    return {"params": dict(zip(M1_FREE, map(float, fit.x))), "armature_ratio": float(fit.x[0] / x0[0]),
+    return {"params": dict(zip(free, map(float, fit.x))), "armature_ratio": float(fit.x[0] / x0[0]),
             "rms_published": float(np.sqrt(np.mean(e0 ** 2))), "rms_refitted": float(np.sqrt(np.mean(fit.fun ** 2))),
             "rows": int(len(fit.fun))}
 
@@ -201,8 +206,8 @@ def reference(bam_path: str | Path | None = None, logs: list[Path] | None = None
     """Every published xl330 model of BAM (M1-M6) in BAM's simulator on the held-out blocks of
     ``hiro diagnose`` on both BAM free swings, beside hiro's own diagnosis (DART) and BAM's M1 in
     the DART model (``--baseline``) on the same blocks; hiro's causes in BAM's simulator when
-    they are all M1 terms; and M1's four free parameters refitted in BAM's simulator to each swing
-    and to both (:func:`refit_m1`)."""
+    they are all M1 terms; and M1's four free parameters (and M3's five) refitted in BAM's
+    simulator to each swing and to both (:func:`refit_m1`)."""
     from hiro.analyses.bam import DATA, drop_logs, import_bam as read_bam
     from hiro.analyses.diagnosis import diagnose
 
@@ -231,4 +236,8 @@ def reference(bam_path: str | Path | None = None, logs: list[Path] | None = None
                           else "not an M1 set of causes: " + ", ".join(out["hiro_in_dart"]["causes"]))
     sets = [[q] for q in logs] + ([logs] if len(logs) > 1 else [])
     out["m1_refit_in_bam"] = {"+".join(q.name for q in ls): refit_m1(bam_model, bam_simulate, m1, ls) for ls in sets}
+    if "m3" in pub:  # the load-dependent model: does its load term move the armature of these swings?
+        m3 = json.loads(Path(pub["m3"]).read_text(encoding="utf-8"))
+        out["m3_refit_in_bam"] = {"+".join(q.name for q in ls): refit_m1(bam_model, bam_simulate, m3, ls, M3_FREE,
+                                                                         M3_BOUNDS) for ls in sets}
     return out

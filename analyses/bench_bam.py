@@ -42,11 +42,12 @@ def run(args) -> dict:
                 out[f"{key}_{_kp(name)}_rad"] = x
         elif key == "hiro_in_bam":
             out[key] = v
-    for names, f in ref.get("m1_refit_in_bam", {}).items():  # what the swings alone say in BAM's own simulator
-        label = "+".join(_kp(n) for n in names.split("+"))
-        out[f"m1_refit_in_bam_{label}_armature_vs_published_pct"] = 100.0 * (f["armature_ratio"] - 1.0)
-        out[f"m1_refit_in_bam_{label}"] = ", ".join(f"{k} {x:.4g}" for k, x in f["params"].items()) + (
-            f"; whole-swing RMS {f['rms_published']:.4f} rad published, {f['rms_refitted']:.4f} refitted")
+    for m in ("m1", "m3"):  # what the swings alone say in BAM's own simulator and model
+        for names, f in ref.get(f"{m}_refit_in_bam", {}).items():
+            label = "+".join(_kp(n) for n in names.split("+"))
+            out[f"{m}_refit_in_bam_{label}_armature_vs_published_pct"] = 100.0 * (f["armature_ratio"] - 1.0)
+            out[f"{m}_refit_in_bam_{label}"] = ", ".join(f"{k} {x:.4g}" for k, x in f["params"].items()) + (
+                f"; whole-swing RMS {f['rms_published']:.4f} rad published, {f['rms_refitted']:.4f} refitted")
     out["hiro_causes"] = ", ".join(ref["hiro_in_dart"]["causes"])
     return out
 

@@ -94,13 +94,14 @@ class Cause:
     cand: Candidate | None = None
     theta: np.ndarray | None = None
     visible: np.ndarray | None = None
+    std_error: dict = field(default_factory=dict)  # per parameter [its unit] (hiro.analyses.diagnosis.uncertainty)
 
     def to_json(self) -> dict:
         from hiro.analyses.diagnosis.effects import param_unit
 
         return {"effect": self.effect, "where": self.where, "params": self.params,
-                "units": {k: param_unit(self.effect, k) for k in self.params}, "evidence": self.evidence,
-                "gain": self.gain}
+                "units": {k: param_unit(self.effect, k) for k in self.params}, "std_error": self.std_error,
+                "evidence": self.evidence, "gain": self.gain}
 
 
 @dataclass
@@ -2094,6 +2095,7 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
                                                             progress_on, held, r_sel)
     ambiguous = _still_named(ambiguous, causes)
     stick_notes(unexpl, held_still)
+    _standard_errors(setup, nominal, data, ctx, causes, nf, sigma, r_ext)
     # ---- replays and gain
     from hiro.parallel import split_map
 
@@ -2125,6 +2127,71 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
                      verdicts=verdicts(causes, unexpl, ambiguous), unexplained=unexpl, ambiguous=ambiguous)
     info["seconds"] = time.perf_counter() - t0
     return diag
+
+
+def _standard_errors(setup, nominal: Replay, data: Data, ctx: Context, causes: list[Cause], nf: int,
+                     sigma: np.ndarray, r_ext: np.ndarray) -> None:
+    """Each cause's ``std_error`` (:mod:`hiro.analyses.diagnosis.uncertainty`): on a passive log from the
+    forward-simulation error of the fit part, otherwise from the torque residual of the extended
+    model on the fit rows. A cause whose linear parameters cannot be recovered from its reported
+    parameters (a two-mass form) gets none."""
+    from hiro.analyses.diagnosis import uncertainty as unc
+    from hiro.analyses.diagnosis.noise import effective_n_columns
+    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, _theta, forward_error
+
+    slots = []  # (cause, θ (k,))
+    for c in causes:
+        if c.cand is None:
+            continue
+        th = c.theta if (c.theta is not None and not data.passive) else _theta(c.effect, c.params, c.cand.hyper,
+                                                                              c.cand.phi.shape[2])
+        if th is not None and np.isfinite(th).all() and len(th) == c.cand.phi.shape[2]:
+            slots.append((c, np.asarray(th, float)))
+    if not slots:
+        return
+    if data.passive:
+        def unpack(x):
+            out, o, by = [], 0, {id(c): i for i, (c, _) in enumerate(slots)}
+            for c in causes:
+                i = by.get(id(c))
+                if i is None:
+                    out.append((c.effect, c.where, c.params))
+                    continue
+                k = len(slots[i][1])
+                p = BY_NAME[c.effect].params(x[o:o + k], c.cand.hyper, ctx, c.where)
+                out.append((c.effect, c.where, {**c.params, **p}))
+                o += k
+            return out
+
+        def resid(x):
+            return forward_error(setup, nominal.sensors, data, unpack(x), "fit", series=True)[3].ravel()
+
+        x0 = np.concatenate([th for _, th in slots])
+        t = forward_error(setup, nominal.sensors, data, unpack(x0), "fit", series=True)[2]
+        cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(t, e.reshape(len(t), -1), data.dt))
+    else:
+        from hiro.analyses.diagnosis.tolerance import sensitivities
+
+        r_fit = r_ext[:nf]
+        phis, cols = [c.cand.phi[:nf] for c, _ in slots], [c.cand.cols for c, _ in slots]
+        cov = unc.torque_covariance(phis, cols, r_fit, sigma, effective_n_columns(r_fit))
+        # the model's stated tolerances, on evenly thinned fit rows (a smooth torque needs few)
+        take = np.unique(np.linspace(0, nf - 1, min(unc.MODEL_ROWS, nf)).round().astype(int))
+        touched = np.unique(np.concatenate([np.asarray(c, int) for c in cols]))
+        cov_m = unc.model_covariance([p[take] for p in phis], cols, sigma,
+                                     sensitivities(nominal, ctx.rows.take(take), cols=touched))
+        if cov is not None and cov_m is not None:
+            cov = cov + cov_m
+    if cov is None:
+        return
+    o = 0
+    for c, th in slots:
+        k = len(th)
+        block = cov[o:o + k, o:o + k]
+        o += k
+        hyper, where, etype = c.cand.hyper, c.where, BY_NAME[c.effect]
+        names = [n for n in _free(c.params) if n not in hyper]
+        c.std_error = unc.param_errors(lambda x: etype.params(x, hyper, ctx, where), th, block, names)
 
 
 def _baseline(path, setup, nominal, data, rows, nf, r, f_nom, starts, info_logs) -> dict:

@@ -107,9 +107,9 @@ def summary_text(diag) -> str:
     if not diag.causes:
         lines.append("Causes: no significant effect (every candidate failed the BIC / held-out test).")
     else:
-        lines.append("Causes:")
+        lines.append("Causes (± one standard error: how closely these data fix each parameter, given the named model):")
         for c in diag.causes:
-            ps = ", ".join(_with_unit(c.effect, k, v) for k, v in c.params.items())
+            ps = ", ".join(_with_unit(c.effect, k, v, c.std_error.get(k)) for k, v in c.params.items())
             ev = c.evidence
             g = c.gain
             lines.append(f"  {c.effect} at {c.where}: {ps}")
@@ -149,11 +149,14 @@ def summary_text(diag) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _with_unit(effect: str, name: str, value) -> str:
+def _with_unit(effect: str, name: str, value, std_error: float | None = None) -> str:
+    """``name = value ± std_error unit`` (the standard error when the diagnosis has one)."""
     from hiro.analyses.diagnosis.effects import param_unit
 
     u = param_unit(effect, name)
     v = f"{value:.4g}" if isinstance(value, float) else f"{value}"
+    if std_error is not None and isinstance(value, float) and math.isfinite(std_error):
+        v += f" ± {std_error:.2g}"
     return f"{name} = {v}" + (f" {u}" if u and u != "1" else "")
 
 

@@ -38,16 +38,28 @@ def stated_tolerances() -> tuple[float, float]:
 def tolerance_scale(replay, rows, cols=None, tolerances: tuple[float, float] | None = None) -> np.ndarray:
     """``σ_tol`` (n_dof,) [N·m] of the (extended) ``replay`` on the rows ``rows`` (module docstring);
     only the joint columns ``cols`` are computed (others 0). The replay's skeleton is restored."""
-    from hiro.analyses.diagnosis.effects import scale_body
-
-    eps_i, eps_l = stated_tolerances() if tolerances is None else tolerances
     n_dof = len(replay.joints)
     out = np.zeros(n_dof)
     cols = list(range(n_dof)) if cols is None else sorted(int(c) for c in cols)
     if not cols or len(rows.t) < 2:
         return out
     take = np.unique(np.linspace(0, len(rows.t) - 1, min(TOL_ROWS, len(rows.t))).round().astype(int))
-    d = rows.take(take)
+    acc = np.zeros(n_dof)
+    for eps, dt in sensitivities(replay, rows.take(take), tolerances):
+        acc += eps ** 2 * np.mean(dt ** 2, axis=0)
+    out[cols] = np.sqrt(acc[cols])
+    return out
+
+
+def sensitivities(replay, d, tolerances: tuple[float, float] | None = None, cols=None):
+    """Yield ``(ε_i, ∂τ_ID/∂p_i)`` for every stated model parameter ``p_i`` (a link's mass and
+    inertia, a joint's offset from its parent, both relative), the derivative (n_rows, n_dof)
+    [N·m] on the rows of ``d`` by a finite difference of the replay's own inverse dynamics. The
+    replay's skeleton is restored after each. ``cols``: only the parameters that can move the
+    torque of one of these joint columns (a link below one of them)."""
+    from hiro.analyses.diagnosis.effects import scale_body
+
+    eps_i, eps_l = stated_tolerances() if tolerances is None else tolerances
     q = replay.true_q(d.q, d.tau)
     F = d.F
 
@@ -55,28 +67,31 @@ def tolerance_scale(replay, rows, cols=None, tolerances: tuple[float, float] | N
         return replay.combine(replay.base_dynamics(q, d.dq, d.ddq), replay.jacobians(q), F)
 
     sk = replay.skel
+    wanted = None if cols is None else {int(c) for c in cols}
+
+    def moves(body) -> bool:  # the body hangs below one of the wanted joints
+        return wanted is None or any(int(body.getDependentGenCoordIndex(k)) in wanted
+                                     for k in range(body.getNumDependentGenCoords()))
+
     t0 = tau()
-    acc = np.zeros(n_dof)
     h = 1e-2  # a relative step: inverse dynamics is linear in inertia, smooth in the lengths
     for i in range(sk.getNumBodyNodes()):
         b = sk.getBodyNode(i)
-        if b.getMass() <= 1e-5 or eps_i <= 0:
+        if b.getMass() <= 1e-5 or eps_i <= 0 or not moves(b):
             continue
         scale_body(b, 1 + h)
         dt = (tau() - t0) / h
         scale_body(b, 1 / (1 + h))
-        acc += eps_i ** 2 * np.mean(dt ** 2, axis=0)
+        yield eps_i, dt
     for i in range(sk.getNumJoints()):
         jt = sk.getJoint(i)
         T = jt.getTransformFromParentBodyNode()
         x = np.asarray(T.translation()).copy()
-        if eps_l <= 0 or not np.any(x):
+        if eps_l <= 0 or not np.any(x) or not moves(jt.getChildBodyNode()):
             continue
         T.set_translation(x * (1 + h))
         jt.setTransformFromParentBodyNode(T)
         dt = (tau() - t0) / h
         T.set_translation(x)
         jt.setTransformFromParentBodyNode(T)
-        acc += eps_l ** 2 * np.mean(dt ** 2, axis=0)
-    out[cols] = np.sqrt(acc[cols])
-    return out
+        yield eps_l, dt
