@@ -136,7 +136,7 @@ def param_errors(params_of, theta: np.ndarray, cov: np.ndarray, names) -> dict[s
         pu, pd = params_of(up), params_of(dn)
         D[:, i] = [(float(pu[n]) - float(pd[n])) / (2 * h) for n in names]
     C = D @ cov @ D.T
-    return {n: float(math.sqrt(max(0.0, C[a, a]))) for a, n in enumerate(names)}
+    return {n: float(math.sqrt(max(0.0, C[a, a]))) for a, n in enumerate(names) if math.isfinite(C[a, a])}
 
 
 def forward_covariance(resid, theta0: np.ndarray, n_eff_of) -> np.ndarray | None:
