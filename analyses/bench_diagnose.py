@@ -55,7 +55,11 @@ def bam_free_swings(tmp: Path) -> dict:
         dg = diagnose(a, heldout=b)
         key = f"bam fit {a.stem} held-out {b.stem}"
         out[f"{key}: held-out reduction"] = dg.gain["reduction"]
-        out[f"{key}: causes"] = ", ".join(f"{c.effect}({', '.join(f'{k}={v:.4g}' for k, v in c.params.items())})"
+        def value(c, k, v):
+            se = c.std_error.get(k)
+            return f"{k}={v:.4g}" + (f"±{se:.2g}" if se is not None else "")
+
+        out[f"{key}: causes"] = ", ".join(f"{c.effect}({', '.join(value(c, k, v) for k, v in c.params.items())})"
                                           for c in dg.causes)
     return out
 
