@@ -121,6 +121,16 @@ def model_covariance(phis: list[np.ndarray], cols: list[np.ndarray], sigma: np.n
     return C
 
 
+def _central_steps(theta: np.ndarray):
+    """Yield ``(i, θ + h e_i, θ − h e_i, h)``, ``h`` = :data:`REL_STEP` × ``|θ_i|`` (a floor of 1e-9)."""
+    for i in range(len(theta)):
+        h = REL_STEP * max(abs(theta[i]), 1e-9)
+        up, dn = theta.copy(), theta.copy()
+        up[i] += h
+        dn[i] -= h
+        yield i, up, dn, h
+
+
 def param_errors(params_of, theta: np.ndarray, cov: np.ndarray, names) -> dict[str, float]:
     """(2): the standard error of each parameter in ``names`` of ``params_of(θ) -> dict``, from the
     covariance ``cov`` (k, k) of θ (k,), by central differences of ``params_of``."""
@@ -128,11 +138,7 @@ def param_errors(params_of, theta: np.ndarray, cov: np.ndarray, names) -> dict[s
     p0 = params_of(theta)
     names = [n for n in names if isinstance(p0.get(n), (int, float)) and not isinstance(p0.get(n), bool)]
     D = np.zeros((len(names), len(theta)))
-    for i in range(len(theta)):
-        h = REL_STEP * max(abs(theta[i]), 1e-9)
-        up, dn = theta.copy(), theta.copy()
-        up[i] += h
-        dn[i] -= h
+    for i, up, dn, h in _central_steps(theta):
         pu, pd = params_of(up), params_of(dn)
         D[:, i] = [(float(pu[n]) - float(pd[n])) / (2 * h) for n in names]
     C = D @ cov @ D.T
@@ -145,11 +151,7 @@ def forward_covariance(resid, theta0: np.ndarray, n_eff_of) -> np.ndarray | None
     theta0 = np.asarray(theta0, float)
     e0 = resid(theta0)
     J = np.zeros((len(e0), len(theta0)))
-    for i in range(len(theta0)):
-        h = REL_STEP * max(abs(theta0[i]), 1e-9)
-        up, dn = theta0.copy(), theta0.copy()
-        up[i] += h
-        dn[i] -= h
+    for i, up, dn, h in _central_steps(theta0):
         eu, ed = resid(up), resid(dn)
         if len(eu) != len(e0) or len(ed) != len(e0):
             return None
