@@ -704,6 +704,33 @@ def test_cogging_support_skips_a_band_the_held_out_rows_do_not_reach():
     assert not periodic_supported(cand2, SimpleNamespace(q=q2[:, None]), ripple2, nf)
 
 
+def test_cogging_support_sees_a_ripple_beside_a_larger_mass_error():
+    """880167: a cogging of 2.8 x the noise beside a 12 % mass error on the pendulum was dropped:
+    the mass error's residual (a share of the model's torque, whose inertial part is not a function
+    of q) stayed in both residuals of the support test and drowned the ripple's reduction in every
+    band. With the model's torque in the base the ripple is supported; a smooth residual in q and a
+    local detent beside the same mass error are still dropped."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.core import periodic_supported
+
+    rng = np.random.default_rng(draw_seed(62))
+    n, nf = 2000, 1000
+    t = np.arange(n) * 1e-3
+    w1, w2 = 2 * np.pi * 0.7, 2 * np.pi * 1.3
+    q = 0.6 * np.sin(w1 * t) + 0.3 * np.sin(w2 * t + 1)
+    ddq = -0.6 * w1 ** 2 * np.sin(w1 * t) - 0.3 * w2 ** 2 * np.sin(w2 * t + 1)
+    tau_id = (0.02 * ddq + 0.5 * np.sin(q))[:, None]
+    rows = SimpleNamespace(q=q[:, None])
+    mass = 0.1 * tau_id  # a 10 % mass error: 0.046 N m RMS
+    cand, ripple, smooth, detent = _cogging_case(q, np.ptp(q) / 3.0, 0.003 * rng.normal(size=n))
+    ripple = 0.3 * (ripple - smooth) + smooth + mass  # 0.015 N m amplitude, noise 0.003
+    assert not periodic_supported(cand, rows, ripple, nf)  # the cubic alone: drowned
+    assert periodic_supported(cand, rows, ripple, nf, tau_id=tau_id)
+    assert not periodic_supported(cand, rows, smooth + mass, nf, tau_id=tau_id)
+    assert not periodic_supported(cand, rows, detent + mass, nf, tau_id=tau_id)
+
+
 def test_periodic_in_time_structure_is_found_and_noise_is_not():
     """A 7.3 Hz torque in coloured noise, fitted on alternating blocks and scored on the others:
     held-out R² high; the coloured noise alone: no structure."""

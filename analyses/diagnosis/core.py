@@ -666,13 +666,17 @@ PERIODIC_BANDS_TESTED = 3
 POLY_DEGREE = 3
 
 
-def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dict | None = None) -> bool:
+def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dict | None = None,
+                       tau_id: np.ndarray | None = None) -> bool:
     """Is the periodic structure of a ``cogging_torque`` candidate supported by the data?
 
     A Fourier series of two or more periods over the range also fits a smooth residual (what the
     model's length tolerance leaves on a gravity-loaded joint), and a short series fits a local
-    detent in part. On the joint's nominal residual, fitted on the fit rows: a cubic in q alone,
-    and the cubic plus the candidate's Fourier columns; on the held-out rows of **each quarter of
+    detent in part. On the joint's nominal residual, fitted on the fit rows: a cubic in q alone
+    (with ``tau_id`` (n, n_dof) [N·m] given, also the joint's model torque: a mass error or a gain
+    leaves a residual in proportion to it that is not a function of q, and beside a large one a
+    ripple's reduction is drowned in every band, 880167), and that base plus the candidate's
+    Fourier columns; on the held-out rows of **each quarter of
     the range of q** (:data:`PERIODIC_BANDS` quantile bands of the fit rows' q), the Fourier columns
     must lower the RMS by :data:`PERIODIC_SUPPORT`. Smooth residuals gain nothing; a local detent
     gains in one band only; a cogging of two or more periods over the range gains in every band.
@@ -689,6 +693,8 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dic
     if cubic is None or j not in cubic:
         qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
         P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+        if tau_id is not None:  # a mass error or gain: the model's torque, not a function of q
+            P = np.column_stack([P, tau_id[:, j] / max(float(np.std(tau_id[:nf, j])), 1e-12)])
         th = np.linalg.lstsq(P[:nf], y[:nf], rcond=None)[0]
         entry = (P, y[nf:] - P[nf:] @ th)
         if cubic is not None:
@@ -1602,7 +1608,8 @@ def _eligible_candidates(cands: list[Candidate], data: Data, rows, r: np.ndarray
     (:func:`actuator_supported`). ``r``, ``tau_id`` (n, n_dof) [N·m]. Returns the candidates kept."""
     n_before = len(cands)
     cubic: dict = {}
-    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive or periodic_supported(c, rows, r, nf, cubic))
+    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive
+                                  or periodic_supported(c, rows, r, nf, cubic, tau_id))
              and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
