@@ -2144,16 +2144,15 @@ def _standard_errors(setup, nominal: Replay, data: Data, ctx: Context, causes: l
     parameters (a two-mass form) gets none."""
     from hiro.analyses.diagnosis import uncertainty as unc
     from hiro.analyses.diagnosis.noise import effective_n_columns
-    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, _theta, forward_error
+    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, forward_error, linear_slots
 
-    slots = []  # (cause, θ (k,))
-    for c in causes:
-        if c.cand is None:
-            continue
-        th = c.theta if (c.theta is not None and not data.passive) else _theta(c.effect, c.params, c.cand.hyper,
-                                                                              c.cand.phi.shape[2])
-        if th is not None and np.isfinite(th).all() and len(th) == c.cand.phi.shape[2]:
-            slots.append((c, np.asarray(th, float)))
+    if data.passive:  # θ from the reported parameters (a refined set has no θ of its own)
+        cs = [[c.effect, c.where, c.params] for c in causes]
+        slots = [(causes[i], th) for i, _, th in linear_slots(cs, {(c.effect, c.where): c.cand for c in causes
+                                                                    if c.cand is not None}, ctx)]
+    else:
+        slots = [(c, np.asarray(c.theta, float)) for c in causes if c.cand is not None and c.theta is not None
+                 and len(c.theta) == c.cand.phi.shape[2] and np.isfinite(c.theta).all()]
     if not slots:
         return
     if data.passive:

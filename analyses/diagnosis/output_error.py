@@ -430,6 +430,28 @@ def _theta(effect: str, p: dict, hyper: dict, k: int) -> np.ndarray | None:
     return np.asarray(th, float) if len(th) == k else None
 
 
+def linear_slots(cs: list, cands: dict, ctx) -> list[tuple[int, object, np.ndarray]]:
+    """``[(index in cs, candidate, θ)]`` of the causes ``cs`` (``[[effect, where, params]]``) whose
+    linear parameters θ are recovered from their parameters (:func:`_theta`, checked by mapping θ
+    back through :meth:`EffectType.params`: a compliance's θ is 1/k); the two-mass forms, fitted on
+    the forward simulation, are left out."""
+    from hiro.analyses.diagnosis.effects import BY_NAME
+
+    slots = []
+    for i, (e, w, p) in enumerate(cs):
+        c = cands.get((e, w))
+        if c is None or e in DYNAMIC:
+            continue
+        th = _theta(e, p, c.hyper, c.phi.shape[2])
+        if th is None or not np.isfinite(th).all():
+            continue
+        back = BY_NAME[e].params(th, c.hyper, ctx, w)
+        if any(abs(float(back[k]) - float(p[k])) > 1e-9 * (1 + abs(float(p[k]))) for k in _free(p) if k in back):
+            continue
+        slots.append((i, c, th))
+    return slots
+
+
 def refine(setup: Setup, sensors, data: Data, cs: list, cands: dict, ctx, verbose: bool = False) -> list:
     """The parameters of the set ``cs`` (``[[effect, where, params]]``, from the inverse-dynamics
     fit) refitted on what a free swing says best, its motion: bounded nonlinear least squares
@@ -450,18 +472,7 @@ def refine(setup: Setup, sensors, data: Data, cs: list, cands: dict, ctx, verbos
 
     from hiro.analyses.diagnosis.effects import BY_NAME
 
-    slots = []  # (index in cs, candidate, θ0)
-    for i, (e, w, p) in enumerate(cs):
-        c = cands.get((e, w))
-        if c is None or e in DYNAMIC:
-            continue
-        th = _theta(e, p, c.hyper, c.phi.shape[2])
-        if th is None or not np.isfinite(th).all():
-            continue
-        back = BY_NAME[e].params(th, c.hyper, ctx, w)
-        if any(abs(float(back[k]) - float(p[k])) > 1e-9 * (1 + abs(float(p[k]))) for k in _free(p) if k in back):
-            continue
-        slots.append((i, c, th))
+    slots = linear_slots(cs, cands, ctx)
     if not slots:
         return cs
     x0 = np.concatenate([s[2] for s in slots])
