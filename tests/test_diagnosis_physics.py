@@ -731,6 +731,38 @@ def test_cogging_support_sees_a_ripple_beside_a_larger_mass_error():
     assert not periodic_supported(cand, rows, detent + mass, nf, tau_id=tau_id)
 
 
+def test_cogging_support_sees_a_ripple_beside_the_joints_strongest_other_law():
+    """880118: a pendulum cogging beside a torque saturation whose residual is 12x the ripple was
+    dropped: the saturation's residual (a function of the command, not of q) drowned the ripple in
+    every band. The joint's strongest other law (:func:`core._strongest_other`: among the
+    candidates that are not functions of q, the one that alone lowers the fit rows' residual most)
+    joins the base: the ripple is supported, a smooth residual and a local detent beside the same
+    saturation are still dropped, and the strongest law picked is the saturation, not the ripple."""
+    from types import SimpleNamespace
+
+    from hiro.analyses.diagnosis.core import _strongest_other, periodic_supported
+
+    rng = np.random.default_rng(draw_seed(63))
+    n, nf = 2000, 1000
+    t = np.arange(n) * 1e-3
+    q = 0.6 * np.sin(2 * np.pi * 0.7 * t) + 0.3 * np.sin(2 * np.pi * 1.3 * t + 1)
+    u = 0.4 * np.sin(2 * np.pi * 0.9 * t + 0.3) + 0.2 * np.sin(2 * np.pi * 2.3 * t)  # the command
+    beyond = np.sign(u) * np.maximum(np.abs(u) - 0.3, 0.0)  # what a saturation at 0.3 takes off
+    rows = SimpleNamespace(q=q[:, None])
+    cand, ripple, smooth, detent = _cogging_case(q, np.ptp(q) / 3.0, 0.003 * rng.normal(size=n))
+    ripple = 0.3 * (ripple - smooth) + smooth  # 0.015 N m amplitude beside a smooth term, noise 0.003
+    sat = Candidate("torque_saturation", "j", np.array([0]), beyond[:, None, None], 1)
+    off = Candidate("torque_offset", "j", np.array([0]), np.ones((n, 1, 1)), 1)
+    y = ripple + 1.5 * beyond[:, None]
+    extra = _strongest_other([cand, sat, off], rows, y, nf, 0)
+    assert np.array_equal(extra, sat.phi[:, 0, :])
+    assert _strongest_other([cand, off], rows, y, nf, 0) is None  # a constant is in the cubic already
+    assert not periodic_supported(cand, rows, y, nf)
+    assert periodic_supported(cand, rows, y, nf, extra=extra)
+    for other in (smooth, detent):
+        assert not periodic_supported(cand, rows, other + 1.5 * beyond[:, None], nf, extra=extra)
+
+
 def test_periodic_in_time_structure_is_found_and_noise_is_not():
     """A 7.3 Hz torque in coloured noise, fitted on alternating blocks and scored on the others:
     held-out R² high; the coloured noise alone: no structure."""

@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from test_diagnosis_physics import draw_seed  # fixed by default, HIRO_RANDOM_SEEDS=1 draws new ones
+
 from hiro.analyses.diagnosis import uncertainty as unc
 from hiro.analyses.diagnosis.noise import effective_n_columns
 
@@ -46,7 +48,7 @@ def _fit(a, b, y, sigma):
 
 @pytest.mark.parametrize("rho", [0.0, 0.95])
 def test_the_sandwich_matches_the_spread_of_the_estimates(rho):
-    seed = int(np.random.SeedSequence().entropy % 2**32)
+    seed = draw_seed(11)
     print(f"seed {seed}")
     rng = np.random.default_rng(seed)
     a, b = _problem()
@@ -105,12 +107,14 @@ def test_the_forward_form_is_least_squares_on_a_linear_model():
 
 def test_a_free_swings_armature_comes_with_an_error_that_covers_the_plant():
     """Re-simulated free swings (the plant has a rotor body and perturbed inertias, not the
-    diagnosis model's armature), drawn at random: the named armature lies within three of its
-    standard errors of the plant's rotor inertia, and the error is informative (< 5 %)."""
+    diagnosis model's armature): the named armature lies within three of its standard errors of
+    the plant's rotor inertia, and the error is informative (< 5 %). (Measured on seeds 0-29: 30 of
+    30 within three errors, 28 within two, the 6 that name a spurious compliance beside the
+    armature included: the compliance's parameter is in the Jacobian too.)"""
     from hiro.analyses.diagnosis.core import diagnose
     from hiro.analyses.diagnosis.swing import draw_swing
 
-    seed = int(np.random.SeedSequence().entropy % 10_000)
+    seed = draw_seed(0)
     print(f"seed {seed}")
     for s in (seed, seed + 1):
         case = draw_swing(s)
@@ -126,7 +130,7 @@ def test_a_free_swings_armature_comes_with_an_error_that_covers_the_plant():
 def test_the_stated_tolerances_give_the_spread_of_the_fit_over_plants():
     """The model's stated tolerances (type B): plants drawn uniformly within ±ε of the model, no
     noise; the spread of the fitted θ over the plants is what model_covariance says."""
-    seed = int(np.random.SeedSequence().entropy % 2**32)
+    seed = draw_seed(12)
     print(f"seed {seed}")
     rng = np.random.default_rng(seed)
     a, b = _problem(600)

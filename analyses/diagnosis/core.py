@@ -667,7 +667,7 @@ POLY_DEGREE = 3
 
 
 def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dict | None = None,
-                       tau_id: np.ndarray | None = None) -> bool:
+                       tau_id: np.ndarray | None = None, extra: np.ndarray | None = None) -> bool:
     """Is the periodic structure of a ``cogging_torque`` candidate supported by the data?
 
     A Fourier series of two or more periods over the range also fits a smooth residual (what the
@@ -695,6 +695,8 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dic
         P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
         if tau_id is not None:  # a mass error or gain: the model's torque, not a function of q
             P = np.column_stack([P, tau_id[:, j] / max(float(np.std(tau_id[:nf, j])), 1e-12)])
+        if extra is not None and extra.size:  # the joint's strongest other law (_strongest_other)
+            P = np.column_stack([P, extra / np.maximum(np.std(extra[:nf], axis=0), 1e-12)])
         th = np.linalg.lstsq(P[:nf], y[:nf], rcond=None)[0]
         entry = (P, y[nf:] - P[nf:] @ th)
         if cubic is not None:
@@ -1607,14 +1609,52 @@ def _eligible_candidates(cands: list[Candidate], data: Data, rows, r: np.ndarray
     function of q), a torque saturation support beyond the laws it resembles
     (:func:`actuator_supported`). ``r``, ``tau_id`` (n, n_dof) [N·m]. Returns the candidates kept."""
     n_before = len(cands)
+    cands = [c for c in cands if c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id)]
     cubic: dict = {}
-    cands = [c for c in cands if (c.effect != "cogging_torque" or data.passive
-                                  or periodic_supported(c, rows, r, nf, cubic, tau_id))
-             and (c.effect != "torque_saturation" or actuator_supported(c, rows, r, nf, tau_id))]
+    others: dict = {}
+
+    def strongest(j):
+        if j not in others:
+            others[j] = _strongest_other(cands, rows, r, nf, j)
+        return others[j]
+
+    cands = [c for c in cands if c.effect != "cogging_torque" or data.passive
+             or periodic_supported(c, rows, r, nf, cubic, tau_id, strongest(int(c.cols[0])))]
     if len(cands) < n_before:
         progress(f"{n_before - len(cands)} cogging candidates dropped: their periodic structure is not "
                  f"supported beyond a cubic in q on held-out rows", progress_on)
     return cands
+
+
+#: Effects whose regressors are left out of :func:`_strongest_other`: the periodic law itself and
+#: the laws that are functions of q (the cubic of the support test has them already).
+NOT_OTHER = {"cogging_torque", "position_dependent_torque", "position_dependent_friction"}
+
+
+def _strongest_other(cands: list[Candidate], rows, r: np.ndarray, nf: int, j: int) -> np.ndarray | None:
+    """The regressor (n, k) on joint ``j`` of the candidate that alone lowers the fit rows' residual
+    of ``r[:, j]`` most **beyond the cubic in q** of :func:`periodic_supported` (both projected off
+    it: a torque offset is in the cubic already, and its constant column must not re-enter the
+    base), among the laws that are not functions of q (:data:`NOT_OTHER` left out): a saturation or
+    a friction whose residual is many times a ripple's drowns the ripple in the support test unless
+    it is in the test's base (880118)."""
+    q = rows.q[:nf, j]
+    qc = (q - q.mean()) / max(float(np.std(q)), 1e-12)
+    Q = np.linalg.qr(np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)]))[0]
+    y = r[:nf, j] - Q @ (Q.T @ r[:nf, j])
+    best, out = 0.0, None
+    for c in cands:
+        if c.effect in NOT_OTHER or j not in c.cols:
+            continue
+        X = c.phi[:nf, list(c.cols).index(j), :]
+        Xr = X - Q @ (Q.T @ X)
+        if np.linalg.norm(Xr) <= 1e-6 * max(float(np.linalg.norm(X)), 1e-300):
+            continue
+        th = np.linalg.lstsq(Xr, y, rcond=None)[0]
+        gain = float(y @ y - np.sum((y - Xr @ th) ** 2))
+        if gain > best:
+            best, out = gain, c.phi[:, list(c.cols).index(j), :]
+    return out
 
 
 def _select(setup, nominal: Replay, data: Data, ctx: Context, cands: list[Candidate], rows, r: np.ndarray, nf: int,
@@ -2138,58 +2178,56 @@ def _diagnose(log, model, *, heldout, progress_on, max_rows, max_causes, keep_se
 
 def _standard_errors(setup, nominal: Replay, data: Data, ctx: Context, causes: list[Cause], nf: int,
                      sigma: np.ndarray, r_ext: np.ndarray) -> None:
-    """Each cause's ``std_error`` (:mod:`hiro.analyses.diagnosis.uncertainty`): on a passive log from the
-    forward-simulation error of the fit part, otherwise from the torque residual of the extended
-    model on the fit rows. A cause whose linear parameters cannot be recovered from its reported
-    parameters (a two-mass form) gets none."""
+    """Each cause's ``std_error`` (:mod:`hiro.analyses.diagnosis.uncertainty`).
+
+    On a passive log, from the forward-simulation error of the fit part over **every reported free
+    parameter** of every cause (the two-mass forms' too: a compliance held fixed would hide its
+    correlation with the armature), so no delta method is needed. Otherwise from the torque
+    residual of the extended model on the fit rows over each cause's linear parameters θ, mapped to
+    the reported parameters by the delta method."""
     from hiro.analyses.diagnosis import uncertainty as unc
     from hiro.analyses.diagnosis.noise import effective_n_columns
-    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, forward_error, linear_slots
+    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, forward_error
 
-    if data.passive:  # θ from the reported parameters (a refined set has no θ of its own)
-        cs = [[c.effect, c.where, c.params] for c in causes]
-        slots = [(causes[i], th) for i, _, th in linear_slots(cs, {(c.effect, c.where): c.cand for c in causes
-                                                                    if c.cand is not None}, ctx)]
-    else:
-        slots = [(c, np.asarray(c.theta, float)) for c in causes if c.cand is not None and c.theta is not None
-                 and len(c.theta) == c.cand.phi.shape[2] and np.isfinite(c.theta).all()]
-    if not slots:
-        return
     if data.passive:
+        keys = [(i, k) for i, c in enumerate(causes) for k in _free(c.params)]
+        if not keys:
+            return
+
         def unpack(x):
-            out, o, by = [], 0, {id(c): i for i, (c, _) in enumerate(slots)}
-            for c in causes:
-                i = by.get(id(c))
-                if i is None:
-                    out.append((c.effect, c.where, c.params))
-                    continue
-                k = len(slots[i][1])
-                p = BY_NAME[c.effect].params(x[o:o + k], c.cand.hyper, ctx, c.where)
-                out.append((c.effect, c.where, {**c.params, **p}))
-                o += k
-            return out
+            out = [dict(c.params) for c in causes]
+            for (i, k), v in zip(keys, x):
+                out[i][k] = float(v)
+            return [(c.effect, c.where, p) for c, p in zip(causes, out)]
 
         def resid(x):
             return forward_error(setup, nominal.sensors, data, unpack(x), "fit", series=True)[3].ravel()
 
-        x0 = np.concatenate([th for _, th in slots])
+        x0 = np.array([causes[i].params[k] for i, k in keys], float)
         t = forward_error(setup, nominal.sensors, data, unpack(x0), "fit", series=True)[2]
         cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(t, e.reshape(len(t), -1), data.dt))
-    else:
-        from hiro.analyses.diagnosis.tolerance import sensitivities
-
-        r_fit = r_ext[:nf]
-        phis, cols = [c.cand.phi[:nf] for c, _ in slots], [c.cand.cols for c, _ in slots]
-        cov = unc.torque_covariance(phis, cols, r_fit, sigma, effective_n_columns(r_fit))
-        # the model's stated tolerances, on evenly thinned fit rows (a smooth torque needs few)
-        take = np.unique(np.linspace(0, nf - 1, min(unc.MODEL_ROWS, nf)).round().astype(int))
-        touched = np.unique(np.concatenate([np.asarray(c, int) for c in cols]))
-        cov_m = unc.model_covariance([p[take] for p in phis], cols, sigma,
-                                     sensitivities(nominal, ctx.rows.take(take), cols=touched))
-        if cov is not None and cov_m is not None:
-            cov = cov + cov_m
-    if cov is None:
+        if cov is not None:
+            for a, (i, k) in enumerate(keys):
+                if math.isfinite(cov[a, a]):
+                    causes[i].std_error[k] = float(math.sqrt(max(0.0, cov[a, a])))
         return
+    from hiro.analyses.diagnosis.tolerance import sensitivities
+
+    slots = [(c, np.asarray(c.theta, float)) for c in causes if c.cand is not None and c.theta is not None
+             and len(c.theta) == c.cand.phi.shape[2] and np.isfinite(c.theta).all()]
+    if not slots:
+        return
+    r_fit = r_ext[:nf]
+    phis, cols = [c.cand.phi[:nf] for c, _ in slots], [c.cand.cols for c, _ in slots]
+    cov = unc.torque_covariance(phis, cols, r_fit, sigma, effective_n_columns(r_fit))
+    # the model's stated tolerances, on evenly thinned fit rows (a smooth torque needs few)
+    take = np.unique(np.linspace(0, nf - 1, min(unc.MODEL_ROWS, nf)).round().astype(int))
+    touched = np.unique(np.concatenate([np.asarray(c, int) for c in cols]))
+    cov_m = unc.model_covariance([p[take] for p in phis], cols, sigma,
+                                 sensitivities(nominal, ctx.rows.take(take), cols=touched))
+    if cov is None or cov_m is None:
+        return
+    cov = cov + cov_m
     o = 0
     for c, th in slots:
         k = len(th)
