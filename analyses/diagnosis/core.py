@@ -666,6 +666,12 @@ PERIODIC_BANDS_TESTED = 3
 POLY_DEGREE = 3
 
 
+def _q_cubic(q: np.ndarray, nf: int) -> np.ndarray:
+    """Powers 0..:data:`POLY_DEGREE` (n, 4) of ``q`` (n,) standardised on its first ``nf`` (fit) rows."""
+    qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
+    return np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+
+
 def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dict | None = None,
                        tau_id: np.ndarray | None = None, extra: np.ndarray | None = None) -> bool:
     """Is the periodic structure of a ``cogging_torque`` candidate supported by the data?
@@ -691,8 +697,7 @@ def periodic_supported(cand: Candidate, rows, r: np.ndarray, nf: int, cubic: dic
     q = rows.q[:, j]
     y = r[:, j]
     if cubic is None or j not in cubic:
-        qc = (q - q[:nf].mean()) / max(float(np.std(q[:nf])), 1e-12)
-        P = np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)])
+        P = _q_cubic(q, nf)
         if tau_id is not None:  # a mass error or gain: the model's torque, not a function of q
             P = np.column_stack([P, tau_id[:, j] / max(float(np.std(tau_id[:nf, j])), 1e-12)])
         if extra is not None and extra.size:  # the joint's strongest other law (_strongest_other)
@@ -1638,9 +1643,7 @@ def _strongest_other(cands: list[Candidate], rows, r: np.ndarray, nf: int, j: in
     base), among the laws that are not functions of q (:data:`NOT_OTHER` left out): a saturation or
     a friction whose residual is many times a ripple's drowns the ripple in the support test unless
     it is in the test's base (880118)."""
-    q = rows.q[:nf, j]
-    qc = (q - q.mean()) / max(float(np.std(q)), 1e-12)
-    Q = np.linalg.qr(np.column_stack([qc ** k for k in range(POLY_DEGREE + 1)]))[0]
+    Q = np.linalg.qr(_q_cubic(rows.q[:nf, j], nf))[0]
     y = r[:nf, j] - Q @ (Q.T @ r[:nf, j])
     best, out = 0.0, None
     for c in cands:
@@ -2200,12 +2203,17 @@ def _standard_errors(setup, nominal: Replay, data: Data, ctx: Context, causes: l
                 out[i][k] = float(v)
             return [(c.effect, c.where, p) for c, p in zip(causes, out)]
 
+        stamps = []  # the time stamps of the first replay (at x0), for the effective sample size
+
         def resid(x):
-            return forward_error(setup, nominal.sensors, data, unpack(x), "fit", series=True)[3].ravel()
+            _, _, t, e = forward_error(setup, nominal.sensors, data, unpack(x), "fit", series=True)
+            if not stamps:
+                stamps.append(t)
+            return e.ravel()
 
         x0 = np.array([causes[i].params[k] for i, k in keys], float)
-        t = forward_error(setup, nominal.sensors, data, unpack(x0), "fit", series=True)[2]
-        cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(t, e.reshape(len(t), -1), data.dt))
+        cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(
+            stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
         if cov is not None:
             for a, (i, k) in enumerate(keys):
                 if math.isfinite(cov[a, a]):
