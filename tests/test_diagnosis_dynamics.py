@@ -115,3 +115,27 @@ def test_a_rigid_swing_names_no_two_mass_joint():
     print(f"rigid swing seed {seed}")
     d = diagnose(draw_swing(seed, None).log, keep_series=False)
     assert not {e for e, _ in d.names()} & {"backlash", "transmission_compliance"}, (seed, d.names())
+    # the plant's friction is Coulomb + viscous: no richer law of the family (the Wald test of
+    # output_error.simplify_nested; before it, 16 of swings 0-29 named a position-dependent
+    # friction with f_1, f_2 a fraction of one standard error from 0)
+    friction = {e for e, _ in d.names()} & {"coulomb_friction", "viscous_friction", "position_dependent_friction",
+                                            "stribeck_friction", "friction_asymmetry"}
+    assert friction == {"coulomb_friction", "viscous_friction"}, (seed, d.names())
+
+
+def test_a_friction_that_grows_with_the_angle_is_kept_by_the_nested_test():
+    """The plant's gearbox friction is f_c (1 + 8 q²) (``draw_swing(friction_q2=8)``): the
+    position-dependent friction is named, not simplified to Coulomb, and its f_2 lies within three
+    standard errors of the plant's. (Measured on seeds 0-5: 5 of 6 named with f_2 within 1.2
+    errors; on seed 3 the swing fixes f_2 too loosely and Coulomb friction is named.)"""
+    from hiro.analyses.diagnosis.swing import draw_swing
+
+    seed = draw_seed(0)
+    print(f"swing seed {seed}")
+    case = draw_swing(seed, None, friction_q2=8.0)
+    truth = next(h.params for h in case.hidden if h.effect == "position_dependent_friction")
+    d = diagnose(case.log, keep_series=False)
+    by = {c.effect: c for c in d.causes}
+    assert "position_dependent_friction" in by and "coulomb_friction" not in by, (seed, d.names())
+    c = by["position_dependent_friction"]
+    assert abs(c.params["f_2"] - truth["f_2"]) < 3 * c.std_error["f_2"], (seed, c.params, c.std_error, truth)

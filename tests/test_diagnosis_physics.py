@@ -837,11 +837,13 @@ def test_separating_experiment_names_what_differs():
 
 def test_bam_names_armature_and_says_what_is_ambiguous():
     """Fitted on one drop and held out on the other: the armature is named both ways, within 10 %
-    of BAM's published M1 value fitted on kp 100 and within 15 % on kp 400 (measured +2.2 % and
-    +13.3 %: the README says the kp 400 direction misses the issue's 10 %, and why that is the
+    of BAM's published M1 value fitted on kp 100 and within 15 % on kp 400 (measured +3.7 % and
+    +12.0 %: the README says the kp 400 direction misses the issue's 10 %, and why that is the
     device's swing, not the estimator: tests/test_diagnosis_bam_twin.py); the two directions name
-    the same causes, or each report's ``ambiguous`` names the cause the other direction chose
-    instead, with the experiment that would tell them apart."""
+    the same causes (torque offset, viscous and Coulomb friction, armature: since the nested test
+    of output_error.simplify_nested; before it, a position-dependent friction whose f_1, f_2 were
+    a fraction of an error from 0, with f_2 of opposite signs in the two directions), and every
+    ``ambiguous`` entry says which experiment would tell its sets apart."""
     import json
 
     from hiro.analyses.bam import DATA, drop_logs, import_bam
@@ -857,9 +859,7 @@ def test_bam_names_armature_and_says_what_is_ambiguous():
         assert all(x["separating_experiment"] for x in d.ambiguous)
         ds.append(d)
     named = [{c.effect for c in d.causes} for d in ds]
-    for d, mine, other in ((ds[0], named[0], named[1]), (ds[1], named[1], named[0])):
-        alts = set().union(*[{c["effect"] for c in x["alternative"]} for x in d.ambiguous]) if d.ambiguous else set()
-        assert other - mine <= alts, (mine, other, alts)
+    assert named[0] == named[1], named
 
 
 def test_rotor_inertia_of_a_simulated_free_swing_is_not_inflated_by_the_filter():

@@ -148,3 +148,28 @@ def test_the_stated_tolerances_give_the_spread_of_the_fit_over_plants():
         ths.append(_fit(a, b, y, sigma)[0])
     ratio = np.sqrt(np.diag(C)) / np.std(ths, axis=0)
     assert np.all((ratio > 0.9) & (ratio < 1.1)), ratio
+
+
+def test_the_nested_wald_statistic_is_the_constraints_chi_square():
+    """``output_error.nested_wald``: for a position-dependent friction the constraints are f_1 = 0
+    and f_2 = 0, so W = gᵀ S⁻¹ g over their 2×2 block of the covariance; for a Stribeck friction
+    f_s − f_c = 0, so W = (f_s − f_c)² / (σ_s² + σ_c² − 2 σ_sc); a law outside the table gives
+    ``None``. The covariance is a random SPD matrix over every free parameter of the set."""
+    from hiro.analyses.diagnosis.output_error import _free, nested_wald
+
+    rng = np.random.default_rng(draw_seed(5))
+    cs = [("armature", "servo", {"I_a": 2e-3}),
+          ("position_dependent_friction", "servo", {"f_0": 0.01, "f_1": 0.003, "f_2": -0.02, "q_mean": 0.01}),
+          ("stribeck_friction", "j2", {"f_c": 0.01, "f_s": 0.014, "v_s": 0.05})]
+    keys = [(i, k) for i, c in enumerate(cs) for k in _free(c[2])]
+    A = rng.normal(size=(len(keys), len(keys)))
+    cov = A @ A.T * 1e-5 + np.eye(len(keys)) * 1e-7
+    pos = {k: a for a, k in enumerate(keys)}
+    W, q = nested_wald(cs, keys, cov, 1)
+    ix = [pos[(1, "f_1")], pos[(1, "f_2")]]
+    g = np.array([0.003, -0.02])
+    assert q == 2 and W == pytest.approx(g @ np.linalg.solve(cov[np.ix_(ix, ix)], g), rel=1e-9)
+    W, q = nested_wald(cs, keys, cov, 2)
+    s, c = pos[(2, "f_s")], pos[(2, "f_c")]
+    assert q == 1 and W == pytest.approx(0.004 ** 2 / (cov[s, s] + cov[c, c] - 2 * cov[s, c]), rel=1e-9)
+    assert nested_wald(cs, keys, cov, 0) is None

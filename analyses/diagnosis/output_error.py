@@ -23,7 +23,10 @@ offset where it stops), so one at a time they can each look wrong; hence sets ar
    error decides among all of them);
 2. *backward on the held-out part*: the cause whose removal (the others re-estimated) raises the
    held-out RMS error least is dropped while that rise is below ``MIN_REDUCTION`` (5 %);
-3. no cause at all unless the set lowers the held-out RMS error by ``MIN_REDUCTION``.
+3. *nested laws* (:func:`simplify_nested`): a richer law of a family (position-dependent,
+   Stribeck or asymmetric friction) whose extra parameters are not distinguishable from the
+   simpler law's (Coulomb) by a Wald test on the forward error's covariance becomes that law;
+4. no cause at all unless the set lowers the held-out RMS error by ``MIN_REDUCTION``.
 
 (The samples of a simulated trajectory are correlated, so the BIC is a ranking device; the
 held-out part decides.)
@@ -225,6 +228,7 @@ def _select(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, 
         if verbose:
             progress(f"  dropped {chosen_cs[worst[1]][0]} (held-out gain {100 * worst[0]:.1f} %)", True)
         chosen_cs = refit(chosen_cs[:worst[1]] + chosen_cs[worst[1] + 1:])
+    chosen_cs, simpler = simplify_nested(setup, sensors, data, chosen_cs, sub_by_key, refit, ctx, verbose)
     e_all, _ = err(chosen_cs, "held")
     if chosen_cs and 1 - math.sqrt(e_all / e0_ho) < min_reduction:
         chosen_cs = []
@@ -239,8 +243,119 @@ def _select(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, 
               "delta_bic": n_fit * math.log(max(f_all, 1e-300) / f_wo) + k * math.log(n_fit),
               "heldout_delta_loglik": n_ho * math.log(max(e_all, 1e-300) / e_wo),
               "heldout_reduction": 1 - math.sqrt(e_all / e_wo)}
+        if (c[0], c[1]) in simpler:
+            ev["simplified_from"] = simpler[(c[0], c[1])]
         out.append({"effect": c[0], "where": c[1], "params": c[2], "evidence": ev})
     return out, (alternatives if chosen_cs else [])
+
+
+#: Laws that contain a simpler one of their family: ``effect -> (simpler, constraints)``, each
+#: constraint ``{parameter: weight}`` a linear combination of the law's parameters that is 0 on the
+#: simpler law (a position-dependent friction with f_1 = f_2 = 0, a Stribeck friction with
+#: f_s = f_c, an asymmetric friction with f_pos = f_neg are all a Coulomb friction).
+NESTED = {
+    "position_dependent_friction": ("coulomb_friction", ({"f_1": 1.0}, {"f_2": 1.0})),
+    "stribeck_friction": ("coulomb_friction", ({"f_s": 1.0, "f_c": -1.0},)),
+    "friction_asymmetry": ("coulomb_friction", ({"f_pos": 1.0, "f_neg": -1.0},)),
+}
+#: The simpler law's parameters from the richer law's (its value where the constraints hold).
+NESTED_START = {
+    "position_dependent_friction": lambda p: {"f_c": max(0.0, p["f_0"])},
+    "stribeck_friction": lambda p: {"f_c": max(0.0, p["f_c"])},
+    "friction_asymmetry": lambda p: {"f_c": max(0.0, 0.5 * (p["f_pos"] + p["f_neg"]))},
+}
+#: Level of the Wald test that keeps a richer law (chi-square upper tail).
+NESTED_ALPHA = 0.05
+
+
+def nested_wald(cs: list, keys: list[tuple[int, str]], cov: np.ndarray, i: int) -> tuple[float, int] | None:
+    """``(W, q)``: the Wald statistic ``W = gᵀ (G Σ Gᵀ)⁻¹ g`` of the constraints
+    (:data:`NESTED`) that make cause ``i`` of ``cs`` its family's simpler law, ``g = G x`` over the
+    free parameters ``keys`` (``[(cause index, name)]``) with covariance ``Σ = cov``; ``q`` the
+    number of constraints. Under the simpler law W is χ²(q). ``None`` when a parameter is missing
+    or the constraints' covariance is singular."""
+    eff = cs[i][0]
+    if eff not in NESTED:
+        return None
+    pos = {k: a for a, k in enumerate(keys)}
+    G = np.zeros((len(NESTED[eff][1]), len(keys)))
+    for r, con in enumerate(NESTED[eff][1]):
+        for name, w in con.items():
+            if (i, name) not in pos:
+                return None
+            G[r, pos[(i, name)]] = w
+    x = np.array([float(cs[a][2][k]) for a, k in keys])
+    g = G @ x
+    S = G @ cov @ G.T
+    if not np.isfinite(S).all() or np.linalg.cond(S) > 1e12:
+        return None
+    return float(g @ np.linalg.solve(S, g)), len(g)
+
+
+def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, refit, ctx,
+                    verbose: bool = False) -> tuple[list, dict]:
+    """Replace each richer law of ``cs`` whose extra freedom the data do not support by the simpler
+    law of its family (:data:`NESTED`): the Wald test (:func:`nested_wald`) on the forward-simulation
+    error's covariance of every free parameter (:func:`hiro.analyses.diagnosis.uncertainty.forward_covariance`,
+    the fit part) keeps the richer law only when ``W`` exceeds the χ²(q) quantile at
+    :data:`NESTED_ALPHA`. The simpler set is estimated twice, by the joint inverse-dynamics fit
+    (``refit``) and by :func:`refine` from it, and the held-out part chooses, as between contenders.
+
+    Why: a richer law always fits a little better, and on a free swing the forward simulation
+    prefers the smooth sign of a richer law's explicit torque to DART's constraint friction at the
+    log's step (a position-dependent friction with f_1 and f_2 a fraction of one standard error from
+    0 beat the Coulomb friction the plant had on 26 of 53 synthetic swings). Returns the new set
+    and ``{(effect, where): the law it replaced}``."""
+    from scipy.stats import chi2
+
+    from hiro.analyses.diagnosis import uncertainty as unc
+
+    todo = [i for i, c in enumerate(cs) if c[0] in NESTED and (NESTED[c[0]][0], c[1]) in cands
+            and not any(d[0] == NESTED[c[0]][0] and d[1] == c[1] for d in cs)]
+    if not todo:
+        return cs, {}
+    keys = [(i, k) for i, c in enumerate(cs) for k in _free(c[2])]
+    stamps = []
+
+    def resid(x):
+        out = [[c[0], c[1], dict(c[2])] for c in cs]
+        for (i, k), v in zip(keys, x):
+            out[i][2][k] = float(v)
+        _, _, t, e = forward_error(setup, sensors, data, [tuple(c) for c in out], "fit", series=True)
+        if not stamps:
+            stamps.append(t)
+        return e.ravel()
+
+    x0 = np.array([float(cs[i][2][k]) for i, k in keys])
+    cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(
+        stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
+    if cov is None:
+        return cs, {}
+    swap = {}
+    for i in todo:
+        w = nested_wald(cs, keys, cov, i)
+        if w is None or w[0] > chi2.isf(NESTED_ALPHA, w[1]):
+            continue
+        swap[i] = NESTED[cs[i][0]][0]
+        if verbose:
+            progress(f"  {cs[i][0]} at {cs[i][1]}: its extra parameters are within the noise "
+                     f"(Wald {w[0]:.2f}, χ²({w[1]}) {100 * (1 - NESTED_ALPHA):.0f} % {chi2.isf(NESTED_ALPHA, w[1]):.2f}): "
+                     f"{swap[i]} instead", True)
+    if not swap:
+        return cs, {}
+    # two estimates of the simpler set, as for the contenders (_decide): the joint inverse-dynamics
+    # fit and its refinement on the fit part's motion; the held-out part decides between them
+    swapped = [[swap.get(i, c[0]), c[1], c[2]] for i, c in enumerate(cs)]
+    fitted = refit(swapped)
+    if fitted is swapped:  # the inverse-dynamics fit refused the set: start where the richer law was
+        fitted = [[swap[i], c[1], NESTED_START[c[0]](c[2])] if i in swap else [c[0], c[1], dict(c[2])]
+                  for i, c in enumerate(cs)]
+    ests = [[list(c) for c in fitted]]
+    if REFINE_OUTPUT_ERROR:
+        ests.append([list(c) for c in refine(setup, sensors, data, [list(c) for c in ests[0]], cands, ctx)])
+    held = [forward_error(setup, sensors, data, [tuple(c) for c in e], "held")[0] for e in ests]
+    new = ests[int(np.argmin(held))]
+    return [list(c) for c in new], {(swap[i], cs[i][1]): cs[i][0] for i in swap}
 
 
 #: Simulation step [s] of the held-out comparison with and without the two-mass forms (DART's

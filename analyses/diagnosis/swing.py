@@ -14,6 +14,10 @@ friction ``f_c`` [N·m] and viscous damping ``c`` [N·m·s/rad] of the gearbox, 
 * ``backlash``: a dead zone of width ``b`` [rad]: torque ``−k_c dz(φ, b/2) − c_c φ̇`` in contact,
   nothing inside the gap (``k_c`` = :data:`PLANT_CONTACT` — not the replay's contact stiffness).
 
+Optionally (``friction_q2`` = a) the gearbox friction grows with the angle, ``f_c (1 + a q²)``: the
+constant part is DART's joint friction, the rest an explicit torque ``−a f_c q² tanh(q̇/ε)``
+(ε = :data:`PLANT_EPS_V`) applied at every plant step (a rigid transmission only).
+
 The encoder reads the link, ``q = θ + φ`` (the output shaft, as on the XL330), quantised to
 4096 counts per turn; the motor is off (``τ = 0``: a passive log). DART steps at
 :data:`PLANT_DT` (the log is written at 200 Hz). Released at rest from 0.6-1.0 rad.
@@ -31,6 +35,8 @@ RATE = 200.0
 PLANT_CONTACT = 1000.0
 PLANT_ZETA = 0.02
 COUNTS = 4096
+#: Velocity scale [rad/s] of the smooth sign of the plant's position-dependent friction.
+PLANT_EPS_V = 2e-3
 #: Drawn ranges: rotor inertia, Coulomb friction, viscous damping, compliance, backlash.
 RANGES = {"J": (1.5e-3, 2.2e-3), "f_c": (0.006, 0.014), "c": (0.002, 0.006), "k": (0.4, 1.5), "b": (0.03, 0.08)}
 
@@ -67,11 +73,13 @@ def _skeleton(rng, J: float, f_c: float, c: float, two_mass: bool):
     return sk
 
 
-def draw_swing(seed: int, effect: str | None = None, *, duration: float = 4.0, fix: dict | None = None) -> Case:
+def draw_swing(seed: int, effect: str | None = None, *, duration: float = 4.0, fix: dict | None = None,
+               friction_q2: float = 0.0) -> Case:
     """A passive free swing (module docstring) with ``effect`` (``None``, ``"transmission_compliance"``
     or ``"backlash"``) drawn from ``seed`` (``fix``: values that replace drawn ones, keys of
-    :data:`RANGES`); the case's ``hidden`` lists every plant effect
-    (armature, Coulomb, viscous and the transmission's), its ``log`` is what the encoder saw."""
+    :data:`RANGES`; ``friction_q2`` [1/rad²]: the friction's growth with the angle, rigid only); the
+    case's ``hidden`` lists every plant effect (armature, Coulomb or position-dependent friction,
+    viscous and the transmission's), its ``log`` is what the encoder saw."""
     import dartpy as dart
 
     from hiro.logfile import Log
@@ -80,6 +88,8 @@ def draw_swing(seed: int, effect: str | None = None, *, duration: float = 4.0, f
     p = {k: float(rng.uniform(*v)) for k, v in RANGES.items()}
     p.update(fix or {})
     two = effect is not None
+    if friction_q2 and two:
+        raise ValueError("draw_swing: friction_q2 is for a rigid transmission (effect None)")
     sk = _skeleton(rng, p["J"], p["f_c"], p["c"], two)
     world = dart.simulation.World()
     world.setTimeStep(PLANT_DT)
@@ -107,14 +117,19 @@ def draw_swing(seed: int, effect: str | None = None, *, duration: float = 4.0, f
                 h = 0.5 * p["b"]
                 f = 0.0 if abs(phi) <= h else -PLANT_CONTACT * (phi - np.copysign(h, phi)) - c_c * dphi
                 sk.setForces([0.0, f])
+            elif friction_q2:
+                qq, vv = sk.getPositions()[0], sk.getVelocities()[0]
+                sk.setForces([-friction_q2 * p["f_c"] * qq * qq * np.tanh(vv / PLANT_EPS_V)])
             world.step()
     res = 2 * np.pi / COUNTS
     q = np.round(q / res) * res
     t = np.arange(n) / RATE
     log = Log(t=t, q={"servo": q}, dq={"servo": np.gradient(q, t)}, tau={"servo": np.zeros(n)}, qd={},
               sidecar={"model": "bam-xl330", "source": "hiro.analyses.diagnosis.swing (truth withheld)"})
-    hidden = [Hidden("armature", "servo", {"I_a": p["J"]}), Hidden("coulomb_friction", "servo", {"f_c": p["f_c"]}),
-              Hidden("viscous_friction", "servo", {"c": p["c"]})]
+    friction = (Hidden("position_dependent_friction", "servo", {"f_0": p["f_c"], "f_1": 0.0,
+                                                              "f_2": friction_q2 * p["f_c"], "q_mean": 0.0})
+                if friction_q2 else Hidden("coulomb_friction", "servo", {"f_c": p["f_c"]}))
+    hidden = [Hidden("armature", "servo", {"I_a": p["J"]}), friction, Hidden("viscous_friction", "servo", {"c": p["c"]})]
     if effect == "transmission_compliance":
         hidden.append(Hidden(effect, "servo", {"k": p["k"]}))
     elif effect == "backlash":
