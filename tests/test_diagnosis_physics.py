@@ -860,6 +860,16 @@ def test_bam_names_armature_and_says_what_is_ambiguous():
         ds.append(d)
     named = [{c.effect for c in d.causes} for d in ds]
     assert named[0] == named[1], named
+    # the report says when a richer law was tested down to the simpler one, and by how much
+    from hiro.analyses.diagnosis.report import summary_text
+
+    assert any("simplified_from" in c.evidence for d in ds for c in d.causes)  # measured: both directions
+    for d in ds:
+        for c in d.causes:
+            if "simplified_from" in c.evidence:
+                w = c.evidence["nested_wald"]
+                assert w["W"] < w["critical"] and c.effect == "coulomb_friction", (c.effect, c.evidence)
+                assert f"not {c.evidence['simplified_from']}" in summary_text(d)
 
 
 def test_rotor_inertia_of_a_simulated_free_swing_is_not_inflated_by_the_filter():

@@ -244,7 +244,7 @@ def _select(setup: Setup, sensors, data: Data, id_candidates: list, id_fit_set, 
               "heldout_delta_loglik": n_ho * math.log(max(e_all, 1e-300) / e_wo),
               "heldout_reduction": 1 - math.sqrt(e_all / e_wo)}
         if (c[0], c[1]) in simpler:
-            ev["simplified_from"] = simpler[(c[0], c[1])]
+            ev["simplified_from"], ev["nested_wald"] = simpler[(c[0], c[1])]
         out.append({"effect": c[0], "where": c[1], "params": c[2], "evidence": ev})
     return out, (alternatives if chosen_cs else [])
 
@@ -305,7 +305,7 @@ def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, re
     prefers the smooth sign of a richer law's explicit torque to DART's constraint friction at the
     log's step (a position-dependent friction with f_1 and f_2 a fraction of one standard error from
     0 beat the Coulomb friction the plant had on 26 of 53 synthetic swings). Returns the new set
-    and ``{(effect, where): the law it replaced}``."""
+    and ``{(effect, where): (the law it replaced, {W, q, critical, alpha})}``."""
     from scipy.stats import chi2
 
     from hiro.analyses.diagnosis import uncertainty as unc
@@ -331,12 +331,13 @@ def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, re
         stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
     if cov is None:
         return cs, {}
-    swap = {}
+    swap, tests = {}, {}
     for i in todo:
         w = nested_wald(cs, keys, cov, i)
         if w is None or w[0] > chi2.isf(NESTED_ALPHA, w[1]):
             continue
         swap[i] = NESTED[cs[i][0]][0]
+        tests[i] = {"W": w[0], "q": w[1], "critical": float(chi2.isf(NESTED_ALPHA, w[1])), "alpha": NESTED_ALPHA}
         if verbose:
             progress(f"  {cs[i][0]} at {cs[i][1]}: its extra parameters are within the noise "
                      f"(Wald {w[0]:.2f}, χ²({w[1]}) {100 * (1 - NESTED_ALPHA):.0f} % {chi2.isf(NESTED_ALPHA, w[1]):.2f}): "
@@ -355,7 +356,7 @@ def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, re
         ests.append([list(c) for c in refine(setup, sensors, data, [list(c) for c in ests[0]], cands, ctx)])
     held = [forward_error(setup, sensors, data, [tuple(c) for c in e], "held")[0] for e in ests]
     new = ests[int(np.argmin(held))]
-    return [list(c) for c in new], {(swap[i], cs[i][1]): cs[i][0] for i in swap}
+    return [list(c) for c in new], {(swap[i], cs[i][1]): (cs[i][0], tests[i]) for i in swap}
 
 
 #: Simulation step [s] of the held-out comparison with and without the two-mass forms (DART's

@@ -117,6 +117,11 @@ def summary_text(diag) -> str:
                          f"{100 * ev.get('heldout_reduction', float('nan')):.1f} %"
                          + (f", size {ev['snr']:.1f} x noise" if "snr" in ev else "")
                          + (f" ({ev['criterion']})" if "criterion" in ev else ""))
+            if "simplified_from" in ev:
+                w = ev.get("nested_wald", {})
+                lines.append(f"      law: {c.effect}, not {ev['simplified_from']}: the richer law's extra parameters are "
+                             f"within the noise (Wald {w.get('W', float('nan')):.2f} < χ²({w.get('q', '?')}) "
+                             f"{100 * (1 - w.get('alpha', 0.05)):.0f} % {w.get('critical', float('nan')):.2f})")
             if g:
                 lines.append(f"      gain: held-out {g['signal']} RMS {g['heldout_rms_before']:.4g} -> {g['heldout_rms_after']:.4g} "
                              f"({100 * g['reduction']:.1f} %)")
