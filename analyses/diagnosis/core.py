@@ -2190,30 +2190,11 @@ def _standard_errors(setup, nominal: Replay, data: Data, ctx: Context, causes: l
     the reported parameters by the delta method."""
     from hiro.analyses.diagnosis import uncertainty as unc
     from hiro.analyses.diagnosis.noise import effective_n_columns
-    from hiro.analyses.diagnosis.output_error import _effective_n_forward, _free, forward_error
+    from hiro.analyses.diagnosis.output_error import _free, forward_param_covariance
 
     if data.passive:
-        keys = [(i, k) for i, c in enumerate(causes) for k in _free(c.params)]
-        if not keys:
-            return
-
-        def unpack(x):
-            out = [dict(c.params) for c in causes]
-            for (i, k), v in zip(keys, x):
-                out[i][k] = float(v)
-            return [(c.effect, c.where, p) for c, p in zip(causes, out)]
-
-        stamps = []  # the time stamps of the first replay (at x0), for the effective sample size
-
-        def resid(x):
-            _, _, t, e = forward_error(setup, nominal.sensors, data, unpack(x), "fit", series=True)
-            if not stamps:
-                stamps.append(t)
-            return e.ravel()
-
-        x0 = np.array([causes[i].params[k] for i, k in keys], float)
-        cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(
-            stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
+        keys, cov = forward_param_covariance(setup, nominal.sensors, data,
+                                             [(c.effect, c.where, c.params) for c in causes])
         if cov is not None:
             for a, (i, k) in enumerate(keys):
                 if math.isfinite(cov[a, a]):

@@ -292,6 +292,33 @@ def nested_wald(cs: list, keys: list[tuple[int, str]], cov: np.ndarray, i: int) 
     return float(g @ np.linalg.solve(S, g)), len(g)
 
 
+def forward_param_covariance(setup: Setup, sensors, data: Data, cs: list) -> tuple[list[tuple[int, str]], np.ndarray | None]:
+    """``(keys, Σ)``: every free parameter of the set ``cs`` (``[(effect, where, params)]``) as
+    ``(cause index, name)`` and their covariance from the fit part's forward-simulation error
+    (:func:`hiro.analyses.diagnosis.uncertainty.forward_covariance`, central differences, the error's
+    effective sample size taken at the first replay's time stamps); ``Σ`` is ``None`` when singular
+    or when a replay fails."""
+    from hiro.analyses.diagnosis import uncertainty as unc
+
+    keys = [(i, k) for i, c in enumerate(cs) for k in _free(c[2])]
+    if not keys:
+        return keys, None
+    stamps = []
+
+    def resid(x):
+        out = [[c[0], c[1], dict(c[2])] for c in cs]
+        for (i, k), v in zip(keys, x):
+            out[i][2][k] = float(v)
+        _, _, t, e = forward_error(setup, sensors, data, [tuple(c) for c in out], "fit", series=True)
+        if not stamps:
+            stamps.append(t)
+        return e.ravel()
+
+    x0 = np.array([float(cs[i][2][k]) for i, k in keys])
+    return keys, unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(
+        stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
+
+
 def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, refit, ctx,
                     verbose: bool = False) -> tuple[list, dict]:
     """Replace each richer law of ``cs`` whose extra freedom the data do not support by the simpler
@@ -308,27 +335,11 @@ def simplify_nested(setup: Setup, sensors, data: Data, cs: list, cands: dict, re
     and ``{(effect, where): (the law it replaced, {W, q, critical, alpha})}``."""
     from scipy.stats import chi2
 
-    from hiro.analyses.diagnosis import uncertainty as unc
-
     todo = [i for i, c in enumerate(cs) if c[0] in NESTED and (NESTED[c[0]][0], c[1]) in cands
             and not any(d[0] == NESTED[c[0]][0] and d[1] == c[1] for d in cs)]
     if not todo:
         return cs, {}
-    keys = [(i, k) for i, c in enumerate(cs) for k in _free(c[2])]
-    stamps = []
-
-    def resid(x):
-        out = [[c[0], c[1], dict(c[2])] for c in cs]
-        for (i, k), v in zip(keys, x):
-            out[i][2][k] = float(v)
-        _, _, t, e = forward_error(setup, sensors, data, [tuple(c) for c in out], "fit", series=True)
-        if not stamps:
-            stamps.append(t)
-        return e.ravel()
-
-    x0 = np.array([float(cs[i][2][k]) for i, k in keys])
-    cov = unc.forward_covariance(resid, x0, lambda e: _effective_n_forward(
-        stamps[0], e.reshape(len(stamps[0]), -1), data.dt))
+    keys, cov = forward_param_covariance(setup, sensors, data, cs)
     if cov is None:
         return cs, {}
     swap, tests = {}, {}
